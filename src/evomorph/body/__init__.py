@@ -1,0 +1,1 @@
+"""Robot bodies: the module catalogue, body trees on the integer grid, JSON, descriptors, drawings."""

@@ -1,0 +1,1 @@
+"""Robot brains: the differential CPG network and its trajectory."""
