@@ -1,3 +1,3 @@
-"""evomorph: evolve modular robots' bodies and brains, simulate them in MuJoCo, compare morphologies."""
+"""evomorph: evolve modular robots (body and brain), simulate them in MuJoCo, compare bodies."""
 
 __version__ = "0.1.0"

@@ -1,1 +1,1 @@
-"""Robot bodies: the module catalogue, body trees on the integer grid, JSON, descriptors, drawings."""
+"""Robot bodies: module catalogue, body trees on the grid, JSON, descriptors, drawings."""

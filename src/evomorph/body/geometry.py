@@ -47,7 +47,7 @@ class PlacedJoint:
 
 @dataclass(frozen=True, kw_only=True)
 class BodyLayout:
-    """All boxes and joints of a body at rest; ``group_parent[g]`` is g's parent group (−1 for 0)."""
+    """All boxes and joints of a body at rest; ``group_parent[g]``: g's parent group (−1 for 0)."""
 
     boxes: tuple[PlacedBox, ...]
     joints: tuple[PlacedJoint, ...]
@@ -84,8 +84,9 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
     slot_points: dict[int, dict[str, np.ndarray]] = {}
     child_group: dict[int, int] = {}
 
-    def add_box(module: int, part: str, group: int, center: np.ndarray, half: np.ndarray,
-                mass: float) -> None:
+    def add_box(
+        module: int, part: str, group: int, center: np.ndarray, half: np.ndarray, mass: float
+    ) -> None:
         boxes.append(
             PlacedBox(
                 module=module,
@@ -97,24 +98,48 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
             )
         )
 
-    def along(start: np.ndarray, f: np.ndarray, begin: float, part: BoxPart | tuple, m, group,
-              name, r, u, mass=None) -> None:
+    def along(
+        start: np.ndarray,
+        f: np.ndarray,
+        begin: float,
+        part: BoxPart | tuple,
+        m,
+        group,
+        name,
+        r,
+        u,
+        mass=None,
+    ) -> None:
         size = part.size_m if isinstance(part, BoxPart) else part
         center = start + f * (begin + size[0] / 2)
-        add_box(m.index, name, group, center, _half_size(size, m.forward, r, u),
-                part.mass_kg if mass is None else mass)
+        add_box(
+            m.index,
+            name,
+            group,
+            center,
+            _half_size(size, m.forward, r, u),
+            part.mass_kg if mass is None else mass,
+        )
 
     for m in body.modules:
         f = np.array(m.forward, dtype=float)
         r = np.array(m.right, dtype=float)
-        u = np.array(m.up, dtype=float)
         if m.type is ModuleType.CORE:
             size = catalogue.core.box.size_m
-            add_box(m.index, "core", 0, np.zeros(3), _half_size(size, m.forward, m.right, m.up),
-                    catalogue.core.box.mass_kg)
+            add_box(
+                m.index,
+                "core",
+                0,
+                np.zeros(3),
+                _half_size(size, m.forward, m.right, m.up),
+                catalogue.core.box.mass_kg,
+            )
             half_l, half_w = size[0] / 2, size[1] / 2
             slot_points[m.index] = {
-                "front": f * half_l, "back": -f * half_l, "right": r * half_w, "left": -r * half_w,
+                "front": f * half_l,
+                "back": -f * half_l,
+                "right": r * half_w,
+                "left": -r * half_w,
             }
             child_group[m.index] = 0
             continue
@@ -135,12 +160,27 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
             along(start, f, 0.0, spec.frame, m, group, "frame", m.right, m.up)
             moving = len(group_parent)
             group_parent.append(group)
-            along(start, f, spec.length_m - spec.servo.size_m[0], spec.servo, m, moving, "servo",
-                  m.right, m.up)
-            joints.append(PlacedJoint(module=m.index, kind="hinge", parent_group=group,
-                                      child_group=moving,
-                                      anchor_m=tuple(float(v) for v in start + f * spec.axis_offset_m),
-                                      axis=m.right))
+            along(
+                start,
+                f,
+                spec.length_m - spec.servo.size_m[0],
+                spec.servo,
+                m,
+                moving,
+                "servo",
+                m.right,
+                m.up,
+            )
+            joints.append(
+                PlacedJoint(
+                    module=m.index,
+                    kind="hinge",
+                    parent_group=group,
+                    child_group=moving,
+                    anchor_m=tuple(float(v) for v in start + f * spec.axis_offset_m),
+                    axis=m.right,
+                )
+            )
             slot_points[m.index] = {"front": start + f * spec.length_m}
             child_group[m.index] = moving
         else:
@@ -151,14 +191,40 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
             plate = spec.plate_size_m[0]
             rod_begin = spec.length_m - plate - spec.rod.size_m[0]
             plate_mass = spec.rod.mass_kg * 0.2
-            along(start, f, rod_begin, spec.rod, m, moving, "rod", m.right, m.up,
-                  mass=spec.rod.mass_kg - plate_mass)
-            along(start, f, spec.length_m - plate, spec.plate_size_m, m, moving, "plate", m.right,
-                  m.up, mass=plate_mass)
-            joints.append(PlacedJoint(module=m.index, kind="slide", parent_group=group,
-                                      child_group=moving,
-                                      anchor_m=tuple(float(v) for v in start + f * rod_begin),
-                                      axis=m.forward))
+            along(
+                start,
+                f,
+                rod_begin,
+                spec.rod,
+                m,
+                moving,
+                "rod",
+                m.right,
+                m.up,
+                mass=spec.rod.mass_kg - plate_mass,
+            )
+            along(
+                start,
+                f,
+                spec.length_m - plate,
+                spec.plate_size_m,
+                m,
+                moving,
+                "plate",
+                m.right,
+                m.up,
+                mass=plate_mass,
+            )
+            joints.append(
+                PlacedJoint(
+                    module=m.index,
+                    kind="slide",
+                    parent_group=group,
+                    child_group=moving,
+                    anchor_m=tuple(float(v) for v in start + f * rod_begin),
+                    axis=m.forward,
+                )
+            )
             slot_points[m.index] = {"front": start + f * spec.length_m}
             child_group[m.index] = moving
     return BodyLayout(boxes=tuple(boxes), joints=tuple(joints), group_parent=tuple(group_parent))

@@ -101,7 +101,7 @@ class Body:
 
 
 def child_frame(node: BodyNode, direction: Vec, parent_up: Vec) -> tuple[Vec, Vec]:
-    """(forward, up) of a child attached in direction ``direction`` below a parent with ``parent_up``."""
+    """(forward, up) of a child attached in ``direction`` to a parent whose up is ``parent_up``."""
     forward, up = direction, parent_up
     if node.orientation == 90:
         up = cross(forward, up)

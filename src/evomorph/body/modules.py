@@ -160,9 +160,7 @@ class ModuleCatalogue:
 
     def with_linear_actuator(self, **overrides: Any) -> ModuleCatalogue:
         """This catalogue with its linear actuator resized; see `LinearActuatorSpec.resized`."""
-        return dataclasses.replace(
-            self, linear_actuator=self.linear_actuator.resized(**overrides)
-        )
+        return dataclasses.replace(self, linear_actuator=self.linear_actuator.resized(**overrides))
 
     def mass_kg(self, module_type: ModuleType) -> float:
         """Total mass (kg) of one module of this type."""

@@ -58,7 +58,9 @@ class CpgWeights:
         """Raise `InputError` unless these weights fit ``body``'s actuators and coupled pairs."""
         n = len(body.actuators)
         if len(self.own) != n:
-            raise InputError(f"brain has {len(self.own)} own weights but the body has {n} actuators")
+            raise InputError(
+                f"brain has {len(self.own)} own weights but the body has {n} actuators"
+            )
         expected = coupled_pairs(body)
         given = tuple((i, j) for i, j, _ in self.coupling)
         if given != expected:
@@ -76,9 +78,7 @@ class CpgWeights:
             raise InputError("brain must be an object {'own': [...], 'coupling': [[i, j, w], ...]}")
         try:
             own = tuple(float(w) for w in data["own"])
-            coupling = tuple(
-                (int(i), int(j), float(w)) for i, j, w in data.get("coupling", [])
-            )
+            coupling = tuple((int(i), int(j), float(w)) for i, j, w in data.get("coupling", []))
         except (TypeError, ValueError) as exc:
             raise InputError(f"brain: malformed weights: {exc}") from None
         return cls(own=own, coupling=coupling)

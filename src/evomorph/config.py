@@ -1,0 +1,264 @@
+"""The study configuration: validated against the JSON Schema (defaults filled in, bad keys,
+types and values rejected with the key named) and turned into typed, frozen dataclasses.
+
+The same schema (``schemas/config.schema.yaml``, linked from ``workflow/schemas/``) is what
+the Snakemake workflow validates with, so the CLI and the workflow read a config alike.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import jsonschema
+import yaml
+
+from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
+from evomorph.errors import InputError
+
+if TYPE_CHECKING:
+    from evomorph.sim.evaluator import SimulationSettings
+
+
+@cache
+def config_schema() -> dict[str, Any]:
+    """The JSON Schema of a study config."""
+    text = resources.files("evomorph").joinpath("schemas/config.schema.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+def _with_defaults(validator_class: type) -> type:
+    """A validator class that also fills in ``default`` values, as Snakemake's validate() does."""
+    validate_properties = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, subschema in properties.items():
+                if "default" in subschema and name not in instance:
+                    default = subschema["default"]
+                    instance[name] = dict(default) if isinstance(default, dict) else default
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+def _where(error: jsonschema.ValidationError) -> str:
+    parts = []
+    for p in error.absolute_path:
+        parts.append(f"[{p}]" if isinstance(p, int) else ("." if parts else "") + str(p))
+    return "".join(parts) or "the config"
+
+
+def validate_config(data: Any) -> dict[str, Any]:
+    """A copy of ``data`` with defaults filled in; `InputError` naming the first bad key."""
+    if not isinstance(data, Mapping):
+        raise InputError("the config must be a mapping of keys to values")
+    instance = yaml.safe_load(yaml.safe_dump(dict(data)))
+    schema = config_schema()
+    validator = _with_defaults(jsonschema.validators.validator_for(schema))(schema)
+    errors = sorted(validator.iter_errors(instance), key=lambda e: list(e.absolute_path))
+    if errors:
+        error = errors[0]
+        if error.validator == "additionalProperties":
+            message = error.message.replace("Additional properties are not allowed", "unknown key")
+        else:
+            message = error.message
+        raise InputError(f"config key {_where(error)}: {message}")
+    return instance
+
+
+@dataclass(frozen=True, kw_only=True)
+class TerrainConfig:
+    """One named terrain: kind "plain" or "rough"; size and spacing in m."""
+
+    name: str
+    kind: str
+    size_m: float
+    roughness: float
+    spacing_m: float
+    seed: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConditionConfig:
+    """One condition: a terrain, the module types evolution may use, and the LA's overrides."""
+
+    name: str
+    terrain: str
+    modules: tuple[ModuleType, ...]
+    catalogue: ModuleCatalogue
+
+    @property
+    def allows_linear_actuator(self) -> bool:
+        return ModuleType.LINEAR_ACTUATOR in self.modules
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExperimentConfig:
+    """Two conditions compared, with the test whose p-values head the table."""
+
+    name: str
+    title: str
+    conditions: tuple[str, str]
+    headline: str
+
+
+@dataclass(frozen=True, kw_only=True)
+class EvolutionConfig:
+    """The (mu + lambda) EA: population size mu, offspring lambda, generations."""
+
+    population_size: int
+    offspring_size: int
+    generations: int
+    crossover: bool
+    initial_mutations: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulationConfig:
+    """Evaluation settings: seconds (s), time step (s), rates (Hz), target angle (rad)."""
+
+    seconds: float
+    timestep_s: float
+    control_hz: float
+    sample_hz: float
+    target_angle_rad: float
+    steering: bool
+    fitness_cap: float | None
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnalysisConfig:
+    alpha: float
+    best_per_condition: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class StudyConfig:
+    """A whole study, as validated from a config file."""
+
+    seeds: tuple[int, ...]
+    threads: int
+    evolution: EvolutionConfig
+    simulation: SimulationConfig
+    terrains: Mapping[str, TerrainConfig]
+    conditions: Mapping[str, ConditionConfig]
+    experiments: Mapping[str, ExperimentConfig]
+    analysis: AnalysisConfig
+
+    def condition(self, name: str) -> ConditionConfig:
+        if name not in self.conditions:
+            raise InputError(
+                f"unknown condition {name!r}; the config defines: {', '.join(self.conditions)}"
+            )
+        return self.conditions[name]
+
+    def simulation_settings(self, condition: str) -> SimulationSettings:
+        """The evaluator's settings for one condition (its module catalogue included)."""
+        from evomorph.sim.evaluator import SimulationSettings
+
+        s = self.simulation
+        return SimulationSettings(
+            seconds=s.seconds,
+            timestep_s=s.timestep_s,
+            control_hz=s.control_hz,
+            sample_hz=s.sample_hz,
+            target_angle_rad=s.target_angle_rad,
+            steering=s.steering,
+            fitness_cap=s.fitness_cap,
+            catalogue=self.condition(condition).catalogue,
+        )
+
+
+_LA_KEYS = {
+    "length_m": "length_m",
+    "stroke_m": "stroke_m",
+    "mass_kg": "mass_kg",
+    "force_n": "max_force_n",
+}
+
+
+def study_config_from_dict(data: Any) -> StudyConfig:
+    """Validate ``data`` and check cross-references (a condition's terrain, an experiment's
+    conditions); `InputError` naming the key."""
+    cfg = validate_config(data)
+    terrains = {name: TerrainConfig(name=name, **t) for name, t in cfg["terrains"].items()}
+    conditions = {}
+    for name, c in cfg["conditions"].items():
+        if c["terrain"] not in terrains:
+            raise InputError(
+                f"config key conditions.{name}.terrain: unknown terrain {c['terrain']!r}; "
+                f"defined: {', '.join(terrains)}"
+            )
+        overrides = {_LA_KEYS[k]: v for k, v in c.get("linear_actuator", {}).items()}
+        try:
+            catalogue = (
+                DEFAULT_CATALOGUE.with_linear_actuator(**overrides)
+                if overrides
+                else DEFAULT_CATALOGUE
+            )
+        except ValueError as exc:
+            raise InputError(f"config key conditions.{name}.linear_actuator: {exc}") from None
+        conditions[name] = ConditionConfig(
+            name=name,
+            terrain=c["terrain"],
+            modules=tuple(ModuleType(m) for m in c["modules"]),
+            catalogue=catalogue,
+        )
+    experiments = {}
+    for name, e in cfg["experiments"].items():
+        for i, cond in enumerate(e["conditions"]):
+            if cond not in conditions:
+                raise InputError(
+                    f"config key experiments.{name}.conditions[{i}]: unknown condition "
+                    f"{cond!r}; defined: {', '.join(conditions)}"
+                )
+        if e["conditions"][0] == e["conditions"][1]:
+            raise InputError(
+                f"config key experiments.{name}.conditions: compares a condition with itself"
+            )
+        experiments[name] = ExperimentConfig(
+            name=name,
+            title=e.get("title", f"{e['conditions'][0]} vs. {e['conditions'][1]}"),
+            conditions=(e["conditions"][0], e["conditions"][1]),
+            headline=e["headline"],
+        )
+    ev, sim, an = cfg["evolution"], cfg["simulation"], cfg["analysis"]
+    return StudyConfig(
+        seeds=tuple(cfg["seeds"]),
+        threads=cfg["threads"],
+        evolution=EvolutionConfig(**ev),
+        simulation=SimulationConfig(
+            seconds=sim["seconds"],
+            timestep_s=sim["timestep_s"],
+            control_hz=sim["control_hz"],
+            sample_hz=sim["sample_hz"],
+            target_angle_rad=math.radians(sim["target_angle_deg"]),
+            steering=sim["steering"],
+            fitness_cap=sim["fitness_cap"],
+        ),
+        terrains=terrains,
+        conditions=conditions,
+        experiments=experiments,
+        analysis=AnalysisConfig(**an),
+    )
+
+
+def load_study_config(path: str | Path) -> StudyConfig:
+    """Read, validate and type a YAML config file; errors name the file and the key."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read config: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: malformed YAML: {exc}") from None
+    try:
+        return study_config_from_dict(data)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None

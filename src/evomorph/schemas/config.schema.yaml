@@ -1,0 +1,212 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: evomorph study configuration
+description: >
+  One study: terrains, conditions (terrain + allowed modules + physics overrides),
+  experiments (pairs of conditions), seeds, and the EA and simulation settings.
+  Every key is explained in config/README.md. Defaults are the paper's values.
+type: object
+additionalProperties: false
+required: [seeds, terrains, conditions, experiments]
+$defs:
+  name:
+    type: string
+    pattern: "^[A-Za-z0-9_]+$"
+  terrain:
+    type: object
+    additionalProperties: false
+    required: [kind]
+    properties:
+      kind:
+        description: "plain: a flat plane; rough: a seeded procedural height field (SPEC.md §7)"
+        enum: [plain, rough]
+      size_m:
+        description: side of the square height field, m
+        type: number
+        exclusiveMinimum: 0
+        default: 10.0
+      roughness:
+        description: height scale; 1.0 = the reference hills, 0 = flat
+        type: number
+        minimum: 0
+        default: 1.0
+      spacing_m:
+        description: height-field grid spacing, m
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0
+        default: 0.125
+      seed:
+        description: seed of the terrain generator
+        type: integer
+        minimum: 0
+        default: 1
+  linear_actuator:
+    type: object
+    additionalProperties: false
+    description: overrides of the linear actuator (defaults = the reference module)
+    properties:
+      length_m:
+        type: number
+        exclusiveMinimum: 0
+      stroke_m:
+        type: number
+        exclusiveMinimum: 0
+      mass_kg:
+        type: number
+        exclusiveMinimum: 0
+      force_n:
+        type: number
+        exclusiveMinimum: 0
+  condition:
+    type: object
+    additionalProperties: false
+    required: [terrain]
+    properties:
+      terrain:
+        description: name of an entry of `terrains`
+        $ref: "#/$defs/name"
+      modules:
+        description: module types the body CPPN may place (besides the core)
+        type: array
+        items:
+          enum: [brick, hinge, linear_actuator]
+        minItems: 1
+        uniqueItems: true
+        default: [brick, hinge]
+      linear_actuator:
+        $ref: "#/$defs/linear_actuator"
+  experiment:
+    type: object
+    additionalProperties: false
+    required: [conditions]
+    properties:
+      title:
+        type: string
+      conditions:
+        description: the two conditions compared, as [A, B]
+        type: array
+        items:
+          $ref: "#/$defs/name"
+        minItems: 2
+        maxItems: 2
+      headline:
+        description: which test gives the table's headline p column
+        enum: [signed_rank, rank_sum]
+        default: signed_rank
+properties:
+  seeds:
+    description: run seeds; runs of two conditions are paired by position in this list
+    type: array
+    items:
+      type: integer
+      minimum: 0
+    minItems: 1
+    uniqueItems: true
+  threads:
+    description: worker threads per evolution job
+    type: integer
+    minimum: 1
+    default: 1
+  evolution:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      population_size:
+        description: mu, survivors per generation
+        type: integer
+        minimum: 2
+        default: 100
+      offspring_size:
+        description: lambda, offspring per generation
+        type: integer
+        minimum: 1
+        default: 50
+      generations:
+        description: generations after the initial population
+        type: integer
+        minimum: 0
+        default: 300
+      crossover:
+        description: "NEAT crossover; false reproduces the reference's copy of parent 1"
+        type: boolean
+        default: true
+      initial_mutations:
+        description: mutations applied to each minimal initial genome
+        type: integer
+        minimum: 0
+        default: 10
+  simulation:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seconds:
+        description: evaluation time, s
+        type: number
+        exclusiveMinimum: 0
+        default: 30.0
+      timestep_s:
+        description: physics time step, s
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.05
+        default: 0.005
+      control_hz:
+        description: CPG / control rate, Hz
+        type: number
+        exclusiveMinimum: 0
+        default: 8.0
+      sample_hz:
+        description: rate at which the core position is recorded for the fitness, Hz
+        type: number
+        exclusiveMinimum: 0
+        default: 5.0
+      target_angle_deg:
+        description: target direction beta0, degrees counter-clockwise from +x (east)
+        type: number
+        default: 60.0
+      steering:
+        description: "Lan's target steering of the CPG outputs"
+        type: boolean
+        default: true
+      fitness_cap:
+        description: fitness above this is a physics glitch and set to 0; null disables
+        type: [number, "null"]
+        default: 50.0
+  terrains:
+    type: object
+    minProperties: 1
+    propertyNames:
+      $ref: "#/$defs/name"
+    additionalProperties:
+      $ref: "#/$defs/terrain"
+  conditions:
+    type: object
+    minProperties: 1
+    propertyNames:
+      $ref: "#/$defs/name"
+    additionalProperties:
+      $ref: "#/$defs/condition"
+  experiments:
+    type: object
+    propertyNames:
+      $ref: "#/$defs/name"
+    additionalProperties:
+      $ref: "#/$defs/experiment"
+  analysis:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      alpha:
+        description: significance level for bold p-values
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.05
+      best_per_condition:
+        description: how many best runs' morphologies each condition's figure shows
+        type: integer
+        minimum: 1
+        default: 10

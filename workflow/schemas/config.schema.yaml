@@ -1,0 +1,1 @@
+../../src/evomorph/schemas/config.schema.yaml
