@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from evomorph.body.grid import Body, Vec
-from evomorph.body.modules import DEFAULT_CATALOGUE, BoxPart, ModuleCatalogue, ModuleType
+from evomorph.body.grid import Body, PlacedModule, Vec
+from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -75,157 +75,102 @@ def _half_size(part_size: tuple[float, float, float], f: Vec, r: Vec, u: Vec) ->
     )
 
 
+def _segment(
+    m: PlacedModule,
+    part: str,
+    group: int,
+    start: np.ndarray,
+    begin: float,
+    size: tuple,
+    mass: float,
+) -> PlacedBox:
+    """A box of module m spanning [begin, begin + length] (m) along its F axis from ``start``."""
+    center = start + np.array(m.forward, dtype=float) * (begin + size[0] / 2)
+    return PlacedBox(
+        module=m.index,
+        part=part,
+        group=group,
+        center_m=tuple(float(v) for v in center),
+        half_size_m=tuple(float(v) for v in _half_size(size, m.forward, m.right, m.up)),
+        mass_kg=mass,
+    )
+
+
 def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLayout:
     """The physical layout of ``body`` at rest with the module sizes of ``catalogue``."""
     boxes: list[PlacedBox] = []
     joints: list[PlacedJoint] = []
     group_parent: list[int] = [-1]
-    # For each module: the world point of each of its child slots and the group children join.
-    slot_points: dict[int, dict[str, np.ndarray]] = {}
-    child_group: dict[int, int] = {}
-
-    def add_box(
-        module: int, part: str, group: int, center: np.ndarray, half: np.ndarray, mass: float
-    ) -> None:
-        boxes.append(
-            PlacedBox(
-                module=module,
-                part=part,
-                group=group,
-                center_m=tuple(float(v) for v in center),
-                half_size_m=tuple(float(v) for v in half),
-                mass_kg=mass,
-            )
-        )
-
-    def along(
-        start: np.ndarray,
-        f: np.ndarray,
-        begin: float,
-        part: BoxPart | tuple,
-        m,
-        group,
-        name,
-        r,
-        u,
-        mass=None,
-    ) -> None:
-        size = part.size_m if isinstance(part, BoxPart) else part
-        center = start + f * (begin + size[0] / 2)
-        add_box(
-            m.index,
-            name,
-            group,
-            center,
-            _half_size(size, m.forward, r, u),
-            part.mass_kg if mass is None else mass,
-        )
+    slot_points: dict[int, dict[str, np.ndarray]] = {}  # module -> slot -> world point (m)
+    child_group: dict[int, int] = {}  # module -> the rigid group its children join
 
     for m in body.modules:
         f = np.array(m.forward, dtype=float)
         r = np.array(m.right, dtype=float)
-        if m.type is ModuleType.CORE:
-            size = catalogue.core.box.size_m
-            add_box(
-                m.index,
-                "core",
-                0,
-                np.zeros(3),
-                _half_size(size, m.forward, m.right, m.up),
-                catalogue.core.box.mass_kg,
+
+        def segment(part: str, group: int, start, begin: float, size: tuple, mass: float):
+            boxes.append(_segment(m, part, group, start, begin, size, mass))  # noqa: B023
+
+        def moving_group(kind: str, parent_group: int, anchor: np.ndarray, axis: Vec) -> int:
+            group = len(group_parent)
+            group_parent.append(parent_group)
+            anchor_m = tuple(float(v) for v in anchor)
+            joints.append(
+                PlacedJoint(
+                    module=m.index,  # noqa: B023
+                    kind=kind,
+                    parent_group=parent_group,
+                    child_group=group,
+                    anchor_m=anchor_m,
+                    axis=axis,
+                )
             )
-            half_l, half_w = size[0] / 2, size[1] / 2
+            return group
+
+        if m.type is ModuleType.CORE:
+            core = catalogue.core.box
+            length, width, _ = core.size_m
+            segment("core", 0, -f * length / 2, 0.0, core.size_m, core.mass_kg)
             slot_points[m.index] = {
-                "front": f * half_l,
-                "back": -f * half_l,
-                "right": r * half_w,
-                "left": -r * half_w,
+                "front": f * length / 2,
+                "back": -f * length / 2,
+                "right": r * width / 2,
+                "left": -r * width / 2,
             }
             child_group[m.index] = 0
             continue
+
         start = slot_points[m.parent][m.slot]
         group = child_group[m.parent]
         if m.type is ModuleType.BRICK:
-            spec = catalogue.brick.box
-            along(start, f, 0.0, spec, m, group, "brick", m.right, m.up)
-            center = start + f * spec.size_m[0] / 2
+            brick = catalogue.brick.box
+            length, width, _ = brick.size_m
+            segment("brick", group, start, 0.0, brick.size_m, brick.mass_kg)
+            center = start + f * length / 2
             slot_points[m.index] = {
-                "front": start + f * spec.size_m[0],
-                "right": center + r * spec.size_m[1] / 2,
-                "left": center - r * spec.size_m[1] / 2,
+                "front": start + f * length,
+                "right": center + r * width / 2,
+                "left": center - r * width / 2,
             }
             child_group[m.index] = group
         elif m.type is ModuleType.HINGE:
-            spec = catalogue.hinge
-            along(start, f, 0.0, spec.frame, m, group, "frame", m.right, m.up)
-            moving = len(group_parent)
-            group_parent.append(group)
-            along(
-                start,
-                f,
-                spec.length_m - spec.servo.size_m[0],
-                spec.servo,
-                m,
-                moving,
-                "servo",
-                m.right,
-                m.up,
-            )
-            joints.append(
-                PlacedJoint(
-                    module=m.index,
-                    kind="hinge",
-                    parent_group=group,
-                    child_group=moving,
-                    anchor_m=tuple(float(v) for v in start + f * spec.axis_offset_m),
-                    axis=m.right,
-                )
-            )
-            slot_points[m.index] = {"front": start + f * spec.length_m}
+            hinge = catalogue.hinge
+            segment("frame", group, start, 0.0, hinge.frame.size_m, hinge.frame.mass_kg)
+            moving = moving_group("hinge", group, start + f * hinge.axis_offset_m, m.right)
+            servo_begin = hinge.length_m - hinge.servo.size_m[0]
+            segment("servo", moving, start, servo_begin, hinge.servo.size_m, hinge.servo.mass_kg)
+            slot_points[m.index] = {"front": start + f * hinge.length_m}
             child_group[m.index] = moving
         else:
-            spec = catalogue.linear_actuator
-            along(start, f, 0.0, spec.frame, m, group, "frame", m.right, m.up)
-            moving = len(group_parent)
-            group_parent.append(group)
-            plate = spec.plate_size_m[0]
-            rod_begin = spec.length_m - plate - spec.rod.size_m[0]
-            plate_mass = spec.rod.mass_kg * 0.2
-            along(
-                start,
-                f,
-                rod_begin,
-                spec.rod,
-                m,
-                moving,
-                "rod",
-                m.right,
-                m.up,
-                mass=spec.rod.mass_kg - plate_mass,
-            )
-            along(
-                start,
-                f,
-                spec.length_m - plate,
-                spec.plate_size_m,
-                m,
-                moving,
-                "plate",
-                m.right,
-                m.up,
-                mass=plate_mass,
-            )
-            joints.append(
-                PlacedJoint(
-                    module=m.index,
-                    kind="slide",
-                    parent_group=group,
-                    child_group=moving,
-                    anchor_m=tuple(float(v) for v in start + f * rod_begin),
-                    axis=m.forward,
-                )
-            )
-            slot_points[m.index] = {"front": start + f * spec.length_m}
+            la = catalogue.linear_actuator
+            segment("frame", group, start, 0.0, la.frame.size_m, la.frame.mass_kg)
+            plate_begin = la.length_m - la.plate_size_m[0]
+            rod_begin = plate_begin - la.rod.size_m[0]
+            moving = moving_group("slide", group, start + f * rod_begin, m.forward)
+            plate_mass = la.rod.mass_kg * la.plate_mass_share
+            segment("rod", moving, start, rod_begin, la.rod.size_m, la.rod.mass_kg - plate_mass)
+            segment("plate", moving, start, plate_begin, la.plate_size_m, plate_mass)
+            slot_points[m.index] = {"front": start + f * la.length_m}
             child_group[m.index] = moving
     return BodyLayout(boxes=tuple(boxes), joints=tuple(joints), group_parent=tuple(group_parent))
 

@@ -102,6 +102,7 @@ class LinearActuatorSpec:
     frame: BoxPart = BoxPart(size_m=(0.045, 0.01575, 0.015), mass_kg=0.0017)
     rod: BoxPart = BoxPart(size_m=(0.035, 0.005, 0.005), mass_kg=0.009)
     plate_size_m: tuple[float, float, float] = (0.002, 0.02, 0.02)
+    plate_mass_share: float = 0.2
     length_m: float = 0.058
     stroke_m: float = 0.035
     max_force_n: float = 0.17658
