@@ -1,0 +1,350 @@
+"""The paper's figures (SPEC.md §10), as PNG and PDF with fixed metadata so that a rerun writes
+the same bytes: fitness and linear-actuator progression with quartile envelopes, descriptor box
+plots, the best morphologies, the environments, the module set and the EA-parameter table.
+
+Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's style.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import LightSource
+from matplotlib.figure import Figure
+
+from evomorph.analysis.stats import MEASURE_LABELS
+from evomorph.body.descriptors import DESCRIPTOR_NAMES
+from evomorph.body.drawing import draw_bodies, draw_body
+from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
+from evomorph.body.tree import BodyNode, parse_body
+from evomorph.errors import InputError
+
+_FORMATS: dict[str, tuple[str, dict[str, None]]] = {
+    ".png": ("png", {"Software": None}),
+    ".pdf": ("pdf", {"CreationDate": None}),
+}
+DPI = 200
+
+
+def _style():
+    return sns.axes_style("whitegrid")
+
+
+def _context():
+    return sns.plotting_context("paper")
+
+
+def check_outputs(paths: Sequence[str | Path]) -> list[Path]:
+    """The output paths as `Path`s; `InputError` for an unknown suffix or a missing folder."""
+    if not paths:
+        raise InputError("no output file given")
+    out = []
+    for p in map(Path, paths):
+        if p.suffix.lower() not in _FORMATS:
+            raise InputError(f"{p}: unsupported figure format {p.suffix!r}; use .png or .pdf")
+        if not p.parent.is_dir():
+            raise InputError(f"{p}: the folder {p.parent} does not exist")
+        out.append(p)
+    return out
+
+
+def save_figure(fig: Figure, paths: Sequence[str | Path]) -> list[Path]:
+    """Save ``fig`` to every path (format by suffix), atomically, with fixed metadata."""
+    outs = check_outputs(paths)
+    FigureCanvasAgg(fig)
+    for out in outs:
+        fmt, metadata = _FORMATS[out.suffix.lower()]
+        fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as handle:
+                fig.savefig(handle, format=fmt, dpi=DPI, metadata=metadata)
+            os.chmod(tmp, 0o644)
+            os.replace(tmp, out)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+    return outs
+
+
+def condition_palette(conditions: Sequence[str]) -> dict[str, tuple[float, float, float]]:
+    """One fixed colour per condition (colour-blind palette, in the given order)."""
+    colors = sns.color_palette("colorblind", max(len(conditions), 3))
+    return {c: tuple(colors[i]) for i, c in enumerate(conditions)}
+
+
+def _require(frame: pd.DataFrame, columns: Sequence[str], what: str) -> None:
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise InputError(f"the {what} table lacks column(s) {', '.join(missing)}")
+
+
+def _check_conditions(frame: pd.DataFrame, conditions: Sequence[str], what: str) -> None:
+    present = set(map(str, frame["condition"].unique()))
+    for condition in conditions:
+        if condition not in present:
+            raise InputError(
+                f"the {what} table has no rows of condition {condition!r} "
+                f"(it has: {', '.join(sorted(present))})"
+            )
+
+
+def progression_envelope(progression: pd.DataFrame, measure: str) -> pd.DataFrame:
+    """Per condition and generation: the mean over runs of ``measure`` and its lower and upper
+    quartiles over runs (columns condition, generation, mean, q25, q75, runs)."""
+    _require(progression, ["condition", "seed", "generation", measure], "progression")
+    grouped = progression.groupby(["condition", "generation"], sort=False)[measure]
+    out = grouped.agg(
+        mean="mean",
+        q25=lambda s: s.quantile(0.25),
+        q75=lambda s: s.quantile(0.75),
+        runs="count",
+    )
+    return out.reset_index()
+
+
+def plot_progression(
+    progression: pd.DataFrame,
+    conditions: Sequence[str],
+    measure: str,
+    out: Sequence[str | Path],
+    *,
+    ylabel: str,
+    title: str = "",
+    palette: Mapping[str, tuple[float, float, float]] | None = None,
+) -> list[Path]:
+    """Mean over runs of a per-run measure (e.g. ``mean_fitness``, ``linear_actuators``) over
+    generations, one curve per condition, shaded between the lower and upper quartiles."""
+    paths = check_outputs(out)
+    _require(progression, ["condition"], "progression")
+    _check_conditions(progression, conditions, "progression")
+    palette = palette or condition_palette(conditions)
+    env = progression_envelope(progression[progression["condition"].isin(conditions)], measure)
+    with _style(), _context():
+        fig = Figure(figsize=(4.2, 3.0))
+        ax = fig.add_subplot()
+        for condition in conditions:
+            part = env[env["condition"] == condition].sort_values("generation")
+            color = palette[condition]
+            runs = int(part["runs"].max())
+            ax.fill_between(part["generation"], part["q25"], part["q75"], color=color, alpha=0.25)
+            ax.plot(
+                part["generation"], part["mean"], color=color, label=f"{condition} ({runs} runs)"
+            )
+        ax.set_xlabel("generation")
+        ax.set_ylabel(ylabel)
+        if title:
+            ax.set_title(title)
+        ax.legend(frameon=False)
+        fig.tight_layout()
+    return save_figure(fig, paths)
+
+
+def plot_descriptor_boxes(
+    runs: pd.DataFrame,
+    conditions: Sequence[str],
+    out: Sequence[str | Path],
+    *,
+    title: str = "",
+    palette: Mapping[str, tuple[float, float, float]] | None = None,
+) -> list[Path]:
+    """Box plots of the 8 descriptors (each run's population mean in the last generation),
+    one panel per descriptor, one box per condition, the runs drawn as points."""
+    paths = check_outputs(out)
+    _require(runs, ["condition", *DESCRIPTOR_NAMES], "runs")
+    _check_conditions(runs, conditions, "runs")
+    palette = palette or condition_palette(conditions)
+    data = runs[runs["condition"].isin(conditions)].copy()
+    data["condition"] = pd.Categorical(data["condition"].astype(str), categories=list(conditions))
+    with _style(), _context():
+        fig = Figure(figsize=(10.0, 4.8))
+        axes = fig.subplots(2, 4)
+        for ax, name in zip(axes.flat, DESCRIPTOR_NAMES, strict=True):
+            sns.boxplot(
+                data=data,
+                x="condition",
+                y=name,
+                hue="condition",
+                palette=palette,
+                ax=ax,
+                legend=False,
+                showfliers=False,
+                width=0.6,
+            )
+            sns.stripplot(
+                data=data, x="condition", y=name, color="0.2", size=3, jitter=False, ax=ax
+            )
+            ax.set_title(MEASURE_LABELS[name], fontsize=9)
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+            ax.tick_params(axis="x", labelsize=7)
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+    return save_figure(fig, paths)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BestRun:
+    """One run's best individual: its body, fitness and the run's seed."""
+
+    seed: int
+    fitness: float
+    body: BodyNode
+
+
+def load_best(path: str | Path, seed: int) -> BestRun:
+    """A run's ``best.json`` (``{"body": ..., "brain": ..., "fitness": ...}``)."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such file") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{p}: cannot read best individual: {exc}") from None
+    if not isinstance(data, dict) or "body" not in data:
+        raise InputError(f"{p}: a best individual needs a 'body' key")
+    try:
+        body = parse_body(data["body"])
+    except InputError as exc:
+        raise InputError(f"{p}: body: {exc}") from None
+    fitness = data.get("fitness")
+    if not isinstance(fitness, int | float) or isinstance(fitness, bool):
+        raise InputError(f"{p}: 'fitness' must be a number, got {fitness!r}")
+    return BestRun(seed=seed, fitness=float(fitness), body=body)
+
+
+def plot_best_bodies(
+    best: Sequence[BestRun],
+    out: Sequence[str | Path],
+    *,
+    count: int,
+    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
+    ncols: int = 5,
+) -> list[Path]:
+    """The ``count`` fittest of the runs' best individuals (ties: lower seed first), drawn at
+    true size on one scale, each titled with its seed and fitness."""
+    paths = check_outputs(out)
+    if not best:
+        raise InputError("no best individuals to draw")
+    if count < 1:
+        raise InputError(f"count must be >= 1, got {count}")
+    ranked = sorted(best, key=lambda b: (-b.fitness if np.isfinite(b.fitness) else np.inf, b.seed))
+    chosen = ranked[:count]
+    titles = [f"seed {b.seed}: f = {b.fitness:.3g}" for b in chosen]
+    for path in paths:
+        draw_bodies([b.body for b in chosen], titles, path, ncols=ncols, catalogue=catalogue)
+    return paths
+
+
+def _hillshade(heights: np.ndarray) -> np.ndarray:
+    if heights.size < 4 or np.ptp(heights) == 0:
+        return np.full(heights.shape + (3,), 0.82)
+    light = LightSource(azdeg=315, altdeg=45)
+    cmap = sns.color_palette("crest", as_cmap=True)
+    return light.shade(heights, cmap=cmap, blend_mode="soft", vert_exag=4.0)
+
+
+def plot_environments(
+    terrains: Sequence[tuple[str, str | Path]], out: Sequence[str | Path]
+) -> list[Path]:
+    """Each terrain as a hill-shaded map (x, y in m) with its height range, side by side."""
+    from evomorph.sim.terrain import load_terrain, terrain_statistics
+
+    paths = check_outputs(out)
+    if not terrains:
+        raise InputError("no terrains to draw")
+    loaded = [(name, load_terrain(path)) for name, path in terrains]
+    with _style(), _context():
+        fig = Figure(figsize=(3.4 * len(loaded), 3.6))
+        axes = np.atleast_1d(fig.subplots(1, len(loaded)))
+        for ax, (name, terrain) in zip(axes, loaded, strict=True):
+            heights = np.asarray(terrain.heights_m, dtype=float)
+            ny, nx = heights.shape
+            if heights.size <= 1:
+                half = float(terrain.size_m) / 2
+                extent = (-half, half, -half, half)
+            else:
+                s = float(terrain.spacing_m)
+                x0, y0 = -(nx - 1) * s / 2, -(ny - 1) * s / 2
+                extent = (x0, x0 + (nx - 1) * s, y0, y0 + (ny - 1) * s)
+            ax.imshow(_hillshade(heights), origin="lower", extent=extent, interpolation="nearest")
+            ax.grid(False)
+            stats = terrain_statistics(terrain)
+            low, high = float(heights.min()) * 100, float(heights.max()) * 100
+            subtitle = f"{terrain.kind}, heights {low:.1f} … {high:.1f} cm"
+            if "std_m" in stats:
+                subtitle += f", std {float(stats['std_m']) * 100:.1f} cm"
+            ax.set_title(f"{name}\n{subtitle}", fontsize=8)
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("y (m)")
+            ax.plot([0], [0], marker="^", color="k", markersize=5)
+        fig.tight_layout()
+    return save_figure(fig, paths)
+
+
+#: The module set, each drawn attached to a core's front face for scale.
+MODULE_PANELS: tuple[tuple[str, dict], ...] = (
+    ("C: core", {"type": "core"}),
+    ("B: brick", {"type": "core", "children": {"front": {"type": "brick"}}}),
+    ("A1: hinge (0°)", {"type": "core", "children": {"front": {"type": "hinge"}}}),
+    (
+        "A2: hinge (90°)",
+        {"type": "core", "children": {"front": {"type": "hinge", "orientation": 90}}},
+    ),
+    ("LA: linear actuator", {"type": "core", "children": {"front": {"type": "linear_actuator"}}}),
+)
+
+
+def plot_modules(
+    out: Sequence[str | Path],
+    *,
+    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
+    include_linear_actuator: bool = True,
+) -> list[Path]:
+    """The module set (C, B, A1, A2, LA), each on a core's front face, on one scale."""
+    paths = check_outputs(out)
+    panels = [
+        (t, parse_body(b))
+        for t, b in MODULE_PANELS
+        if include_linear_actuator or ModuleType.LINEAR_ACTUATOR.value not in json.dumps(b)
+    ]
+    fig = Figure(figsize=(2.2 * len(panels), 2.4))
+    for i, (title, body) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), i + 1, projection="3d")
+        draw_body(ax, body, catalogue, span_m=(0.1, 0.2, 0.06))
+        ax.set_title(title, fontsize=8, pad=0)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0.02)
+    return save_figure(fig, paths)
+
+
+def plot_parameter_table(rows: Sequence[tuple[str, str]], out: Sequence[str | Path]) -> list[Path]:
+    """The EA-parameter table (the paper's Table 1) drawn as a figure."""
+    paths = check_outputs(out)
+    fig = Figure(figsize=(5.0, 0.3 * (len(rows) + 1)))
+    ax = fig.add_subplot()
+    ax.set_axis_off()
+    table = ax.table(
+        cellText=[list(r) for r in rows],
+        colLabels=["Parameter", "Value"],
+        loc="center",
+        cellLoc="left",
+        colLoc="left",
+    )
+    table.auto_set_font_size(False)
+    table.set_fontsize(8)
+    table.scale(1.0, 1.2)
+    for (row, _col), cell in table.get_celld().items():
+        cell.set_edgecolor("0.7")
+        if row == 0:
+            cell.set_text_props(fontweight="bold")
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.98)
+    return save_figure(fig, paths)

@@ -1,0 +1,56 @@
+"""Small I/O helpers shared by the analysis modules: atomic writes and checked reads."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+
+import pandas as pd
+
+from evomorph.errors import InputError
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` via a temp file in the same folder and ``os.replace``."""
+    out = Path(path)
+    if not out.parent.is_dir():
+        raise InputError(f"{out}: the folder {out.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
+            handle.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return out
+
+
+def write_csv_atomic(frame: pd.DataFrame, path: str | Path) -> Path:
+    """A CSV (no index, full float precision, ``\\n`` line ends) written atomically."""
+    return write_text_atomic(path, frame.to_csv(index=False, lineterminator="\n"))
+
+
+def read_table(path: str | Path, required: Iterable[str] = ()) -> pd.DataFrame:
+    """Read a .csv or .parquet table; `InputError` naming the file and any missing column."""
+    p = Path(path)
+    try:
+        if p.suffix == ".parquet":
+            frame = pd.read_parquet(p)
+        elif p.suffix == ".csv":
+            frame = pd.read_csv(p)
+        else:
+            raise InputError(f"{p}: unsupported table format {p.suffix!r}; use .csv or .parquet")
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such file") from None
+    except (OSError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"{p}: cannot read table: {exc}") from None
+    missing = [c for c in required if c not in frame.columns]
+    if missing:
+        raise InputError(f"{p}: missing column(s) {', '.join(missing)}")
+    return frame

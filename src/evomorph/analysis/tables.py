@@ -1,0 +1,252 @@
+"""The paper's tables as CSV, Markdown and LaTeX (booktabs): one Wilcoxon table per experiment
+(descriptor rows with the paper's names plus Fitness, the headline test's "p <" column first,
+p < alpha in bold) and the table of EA parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from evomorph.analysis.io import write_csv_atomic, write_text_atomic
+from evomorph.analysis.stats import STATS_COLUMNS, TESTS, is_significant
+from evomorph.errors import InputError
+
+TEST_NAMES: dict[str, str] = {
+    "signed_rank": "Wilcoxon signed-rank (paired by seed index)",
+    "rank_sum": "Wilcoxon rank-sum / Mann–Whitney U",
+}
+EFFECT_NAMES: dict[str, tuple[str, str]] = {
+    # (Markdown, LaTeX) symbol of each test's effect size.
+    "signed_rank": ("r", "$r$"),
+    "rank_sum": ("δ", r"$\delta$"),
+}
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_LATEX_SPECIAL = {
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\textasciicircum{}",
+}
+
+
+def latex_escape(text: str) -> str:
+    """``text`` with LaTeX's special characters escaped."""
+    return "".join(_LATEX_SPECIAL.get(c, c) for c in text)
+
+
+def _mantissa_exponent(p: float) -> tuple[str, int | None]:
+    text = f"{p:.2g}"
+    if "e" not in text:
+        return text, None
+    mantissa, exponent = text.split("e")
+    return mantissa, int(exponent)
+
+
+def format_p_markdown(p: float) -> str:
+    """Two significant digits as in the paper: 0.063, 0.0066, 1.3·10⁻⁶; NaN → n/a."""
+    if math.isnan(p):
+        return "n/a"
+    mantissa, exponent = _mantissa_exponent(p)
+    if exponent is None:
+        return mantissa
+    return f"{mantissa}·10{str(exponent).translate(_SUPERSCRIPT)}"
+
+
+def format_p_latex(p: float) -> str:
+    """The LaTeX math form of `format_p_markdown` (without the dollars); NaN → n/a."""
+    if math.isnan(p):
+        return r"\text{n/a}"
+    mantissa, exponent = _mantissa_exponent(p)
+    if exponent is None:
+        return mantissa
+    return f"{mantissa} \\cdot 10^{{{exponent}}}"
+
+
+def _number(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.3g}"
+
+
+@dataclass(frozen=True, kw_only=True)
+class TableSpec:
+    """How to lay out one experiment's table."""
+
+    title: str
+    condition_a: str
+    condition_b: str
+    headline: str
+    alpha: float
+
+    def __post_init__(self) -> None:
+        if self.headline not in TESTS:
+            raise InputError(f"unknown headline test {self.headline!r}; use one of {TESTS}")
+
+    @property
+    def tests(self) -> tuple[str, str]:
+        """The headline test first, then the other."""
+        other = next(t for t in TESTS if t != self.headline)
+        return self.headline, other
+
+
+def _check(table: pd.DataFrame) -> None:
+    missing = [c for c in STATS_COLUMNS if c not in table.columns]
+    if missing:
+        raise InputError(f"the statistics table lacks column(s) {', '.join(missing)}")
+
+
+def _notes(table: pd.DataFrame) -> list[tuple[str, str]]:
+    return [
+        (str(r.label), str(r.note))
+        for r in table.itertuples()
+        if isinstance(r.note, str) and r.note
+    ]
+
+
+def to_markdown(table: pd.DataFrame, spec: TableSpec) -> str:
+    """A GitHub-flavoured Markdown table, p < alpha in bold, notes below."""
+    _check(table)
+    first, second = spec.tests
+    header = [
+        "Descriptor",
+        f"mean {spec.condition_a}",
+        f"mean {spec.condition_b}",
+        "p <",
+        "Holm p",
+        EFFECT_NAMES[first][0],
+        f"p ({second.replace('_', '-')})",
+        "Holm p",
+        EFFECT_NAMES[second][0],
+    ]
+    lines = [
+        f"**{spec.title}** — {spec.condition_a} vs. {spec.condition_b}. "
+        f"Headline test (p <): {TEST_NAMES[first]}; also {TEST_NAMES[second]}. "
+        f"Effect sizes A − B: r = matched-pairs rank-biserial, δ = Cliff's delta. "
+        f"Holm-adjusted over the {len(table)} rows. Bold: p < {spec.alpha:g}.",
+        "",
+        "| " + " | ".join(header) + " |",
+        "|" + "|".join([":---"] + ["---:"] * (len(header) - 1)) + "|",
+    ]
+
+    def p_cell(p: float) -> str:
+        text = format_p_markdown(p)
+        return f"**{text}**" if is_significant(p, spec.alpha) else text
+
+    for r in table.to_dict("records"):
+        cells = [str(r["label"]), _number(r["mean_a"]), _number(r["mean_b"])]
+        for test in (first, second):
+            cells += [
+                p_cell(r[f"{test}_p"]),
+                p_cell(r[f"{test}_p_holm"]),
+                _number(r[f"{test}_effect"]),
+            ]
+        lines.append("| " + " | ".join(cells) + " |")
+    notes = _notes(table)
+    if notes:
+        lines.append("")
+        lines += [f"- {label}: {note}" for label, note in notes]
+    return "\n".join(lines) + "\n"
+
+
+def to_latex(table: pd.DataFrame, spec: TableSpec) -> str:
+    """A booktabs ``tabular`` (needs ``\\usepackage{booktabs}``), p < alpha in bold."""
+    _check(table)
+    first, second = spec.tests
+    a, b = latex_escape(spec.condition_a), latex_escape(spec.condition_b)
+
+    def p_cell(p: float) -> str:
+        text = format_p_latex(p)
+        return f"$\\mathbf{{{text}}}$" if is_significant(p, spec.alpha) else f"${text}$"
+
+    lines = [
+        f"% {latex_escape(spec.title)}: {TEST_NAMES[first]} (headline) and {TEST_NAMES[second]};",
+        f"% Holm-adjusted over the rows; bold: p < {spec.alpha:g}.",
+        r"\begin{tabular}{lrrrrrrrr}",
+        r"\toprule",
+        f" & \\multicolumn{{8}}{{c}}{{{latex_escape(spec.title)}}} \\\\",
+        r"\cmidrule(lr){2-9}",
+        f"Descriptor & {a} & {b} & $p <$ & Holm & {EFFECT_NAMES[first][1]} & "
+        f"$p$ ({latex_escape(second.replace('_', '-'))}) & Holm & {EFFECT_NAMES[second][1]} \\\\",
+        r"\midrule",
+    ]
+    for r in table.to_dict("records"):
+        cells = [latex_escape(str(r["label"])), _number(r["mean_a"]), _number(r["mean_b"])]
+        for test in (first, second):
+            cells += [
+                p_cell(r[f"{test}_p"]),
+                p_cell(r[f"{test}_p_holm"]),
+                _number(r[f"{test}_effect"]).replace("n/a", r"\text{n/a}"),
+            ]
+        lines.append(" & ".join(cells) + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    for label, note in _notes(table):
+        lines.append(f"% {latex_escape(label)}: {latex_escape(note)}")
+    return "\n".join(lines) + "\n"
+
+
+def write_stats_tables(
+    table: pd.DataFrame, spec: TableSpec, *, csv: Path, markdown: Path, latex: Path
+) -> None:
+    """The full statistics table as CSV, and the paper's layout as Markdown and LaTeX."""
+    _check(table)
+    write_csv_atomic(table, csv)
+    write_text_atomic(markdown, to_markdown(table, spec))
+    write_text_atomic(latex, to_latex(table, spec))
+
+
+def ea_parameter_rows(
+    *,
+    population_size: int,
+    offspring_size: int,
+    generations: int,
+    seconds: float,
+    runs: int,
+    target_angle_deg: float,
+    crossover: bool,
+) -> list[tuple[str, str]]:
+    """The paper's Table 1 (EA parameters) from the study's values."""
+    east = 90.0 - target_angle_deg
+    side = "east" if east >= 0 else "west"
+    return [
+        ("Representation", "CPPN (NEAT), body and brain"),
+        ("Fitness function", f"Directed locomotion ({abs(east):g}° to {side})"),
+        ("Parent selection", "Binary tournament selection"),
+        ("Variation", "NEAT crossover + mutation" if crossover else "NEAT mutation (no crossover)"),
+        ("Survival selection", "Steady state (μ + λ), binary tournaments"),
+        ("Population size", str(population_size)),
+        ("Number of offspring", str(offspring_size)),
+        ("Initialization", "Random"),
+        ("Termination condition", f"{generations} generations"),
+        ("Evaluation time", f"{seconds:g} seconds"),
+        ("Runs", str(runs)),
+    ]
+
+
+def parameters_markdown(rows: Sequence[tuple[str, str]]) -> str:
+    lines = ["| Parameter | Value |", "|:---|:---|"]
+    lines += [f"| {k} | {v} |" for k, v in rows]
+    return "\n".join(lines) + "\n"
+
+
+def parameters_latex(rows: Sequence[tuple[str, str]]) -> str:
+    def tex(text: str) -> str:
+        return (
+            latex_escape(text)
+            .replace("°", r"$^\circ$")
+            .replace("μ", r"$\mu$")
+            .replace("λ", r"$\lambda$")
+        )
+
+    lines = [r"\begin{tabular}{ll}", r"\toprule", r"Parameter & Value \\", r"\midrule"]
+    lines += [f"{tex(k)} & {tex(v)} \\\\" for k, v in rows]
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,72 @@
+"""Synthetic evolution records with the contract's columns (docs/CONTRACTS.md), for analysis
+tests that must not depend on a real evolution run."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
+
+SNAKE = {
+    "type": "core",
+    "children": {"front": {"type": "hinge", "children": {"front": {"type": "brick"}}}},
+}
+SPIDER = {
+    "type": "core",
+    "children": {
+        s: {"type": "hinge", "children": {"front": {"type": "brick"}}}
+        for s in ("front", "right", "back", "left")
+    },
+}
+
+
+def history(
+    seed: int, *, generations: int = 3, mu: int = 4, shift: float = 0.0, la: bool = False
+) -> pd.DataFrame:
+    """A history table: generations 0..G, mu individuals each, seeded random values."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    next_id = 0
+    for g in range(generations + 1):
+        for _ in range(mu):
+            row = {
+                "generation": g,
+                "id": next_id,
+                "parent1": next_id - 1 if g else -1,
+                "parent2": next_id - 2 if g else -1,
+                "fitness": float(rng.uniform(0, 1) + 0.1 * g + shift),
+            }
+            for name in DESCRIPTOR_NAMES:
+                row[name] = float(np.clip(rng.uniform(0, 1) + shift, 0, 1))
+            row["size"] = int(rng.integers(2, 11))
+            row["bricks"] = int(rng.integers(0, 4))
+            row["hinges_horizontal"] = int(rng.integers(0, 3))
+            row["hinges_vertical"] = int(rng.integers(0, 3))
+            row["linear_actuators"] = int(rng.integers(0, 3)) if la else 0
+            rows.append(row)
+            next_id += 1
+    frame = pd.DataFrame(rows)
+    return frame[
+        ["generation", "id", "parent1", "parent2", "fitness", *DESCRIPTOR_NAMES, *COUNT_NAMES]
+    ]
+
+
+def write_run(run_dir: Path, seed: int, *, body: dict | None = None, **kwargs) -> Path:
+    """A run folder with history.parquet and best.json; returns the history path."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    frame = history(seed, **kwargs)
+    path = run_dir / "history.parquet"
+    frame.to_parquet(path, index=False)
+    last = frame[frame["generation"] == frame["generation"].max()]
+    best = {
+        "body": body or SNAKE,
+        "brain": {"own": [], "coupling": []},
+        "fitness": float(last["fitness"].max()),
+        "id": int(last["id"].iloc[0]),
+    }
+    (run_dir / "best.json").write_text(json.dumps(best))
+    return path
