@@ -27,6 +27,286 @@ def _draw(args: argparse.Namespace) -> None:
     draw_body_file(args.body, args.out)
 
 
+# --- analysis: aggregate, stats, figures (SPEC.md §10) ---------------------------------------
+
+
+def _catalogue_from_args(args: argparse.Namespace):
+    from evomorph.body.modules import DEFAULT_CATALOGUE
+
+    overrides = {
+        key: value
+        for key, value in (
+            ("length_m", args.la_length),
+            ("stroke_m", args.la_stroke),
+            ("mass_kg", args.la_mass),
+            ("max_force_n", args.la_force),
+        )
+        if value is not None
+    }
+    if not overrides:
+        return DEFAULT_CATALOGUE
+    try:
+        return DEFAULT_CATALOGUE.with_linear_actuator(**overrides)
+    except ValueError as exc:
+        raise InputError(f"linear actuator: {exc}") from None
+
+
+def _add_catalogue_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("linear actuator overrides (default: the reference module)")
+    g.add_argument("--la-length", type=float, metavar="M", help="length, m")
+    g.add_argument("--la-stroke", type=float, metavar="M", help="stroke, m")
+    g.add_argument("--la-mass", type=float, metavar="KG", help="mass, kg")
+    g.add_argument("--la-force", type=float, metavar="N", help="force limit, N")
+
+
+def _parse_run_arg(values: Sequence[str]):
+    from pathlib import Path
+
+    from evomorph.analysis.aggregate import RunSource
+
+    condition, seed, index, path = values
+    try:
+        return RunSource(
+            condition=condition, seed=int(seed), seed_index=int(index), history=Path(path)
+        )
+    except ValueError:
+        raise InputError(f"--run {' '.join(values)}: SEED and INDEX must be integers") from None
+
+
+def _aggregate(args: argparse.Namespace) -> None:
+    from evomorph.analysis.aggregate import aggregate_runs
+    from evomorph.analysis.io import write_csv_atomic
+
+    runs, progression = aggregate_runs([_parse_run_arg(v) for v in args.run])
+    write_csv_atomic(runs, args.out_runs)
+    write_csv_atomic(progression, args.out_progression)
+
+
+def _stats(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.analysis.io import read_table
+    from evomorph.analysis.stats import compare_conditions
+    from evomorph.analysis.tables import TableSpec, write_stats_tables
+
+    a, b = args.conditions
+    spec = TableSpec(
+        title=args.title or f"{a} vs. {b}",
+        condition_a=a,
+        condition_b=b,
+        headline=args.headline,
+        alpha=args.alpha,
+    )
+    table = compare_conditions(read_table(args.runs), a, b)
+    write_stats_tables(
+        table, spec, csv=Path(args.out_csv), markdown=Path(args.out_md), latex=Path(args.out_tex)
+    )
+
+
+def _figures_progression(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import condition_palette, plot_progression
+    from evomorph.analysis.io import read_table
+
+    measures = {
+        "fitness": ("mean_fitness", "mean fitness"),
+        "linear_actuators": ("linear_actuators", "mean no. linear actuators"),
+    }
+    column, label = measures[args.measure]
+    plot_progression(
+        read_table(args.progression),
+        args.conditions,
+        column,
+        args.out,
+        ylabel=label,
+        title=args.title,
+        palette=condition_palette(args.palette or args.conditions),
+    )
+
+
+def _figures_descriptors(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import condition_palette, plot_descriptor_boxes
+    from evomorph.analysis.io import read_table
+
+    plot_descriptor_boxes(
+        read_table(args.runs),
+        args.conditions,
+        args.out,
+        title=args.title,
+        palette=condition_palette(args.palette or args.conditions),
+    )
+
+
+def _figures_best(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import load_best, plot_best_bodies
+
+    best = []
+    for seed, path in args.best:
+        try:
+            seed_number = int(seed)
+        except ValueError:
+            raise InputError(f"--best {seed} {path}: SEED must be an integer") from None
+        best.append(load_best(path, seed_number))
+    plot_best_bodies(
+        best, args.out, count=args.count, catalogue=_catalogue_from_args(args), ncols=args.ncols
+    )
+
+
+def _figures_environments(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import plot_environments
+
+    plot_environments([(name, path) for name, path in args.terrain], args.out)
+
+
+def _figures_modules(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import plot_modules
+
+    plot_modules(args.out, catalogue=_catalogue_from_args(args))
+
+
+def _figures_parameters(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import plot_parameter_table
+    from evomorph.analysis.io import write_text_atomic
+    from evomorph.analysis.tables import ea_parameter_rows, parameters_latex, parameters_markdown
+
+    rows = ea_parameter_rows(
+        population_size=args.population_size,
+        offspring_size=args.offspring_size,
+        generations=args.generations,
+        seconds=args.seconds,
+        runs=args.runs,
+        target_angle_deg=args.target_angle_deg,
+        crossover=args.crossover,
+    )
+    write_text_atomic(args.out_md, parameters_markdown(rows))
+    write_text_atomic(args.out_tex, parameters_latex(rows))
+    plot_parameter_table(rows, args.out)
+
+
+def _add_analysis_parsers(sub) -> None:
+    """Register ``aggregate``, ``stats`` and ``figures KIND``."""
+    p = sub.add_parser(
+        "aggregate",
+        help="last generation per run -> one row per run; per-generation progression",
+    )
+    p.add_argument(
+        "--run",
+        nargs=4,
+        action="append",
+        required=True,
+        metavar=("CONDITION", "SEED", "INDEX", "HISTORY"),
+        help="one run: its condition, seed, index in the seed list, history.parquet (repeat)",
+    )
+    p.add_argument("--out-runs", required=True, metavar="RUNS.csv")
+    p.add_argument("--out-progression", required=True, metavar="PROGRESSION.csv")
+    p.set_defaults(func=_aggregate)
+
+    p = sub.add_parser("stats", help="Wilcoxon tables of one experiment (CSV, Markdown, LaTeX)")
+    p.add_argument("--runs", required=True, metavar="RUNS.csv", help="from `evomorph aggregate`")
+    p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
+    p.add_argument("--title", default="")
+    p.add_argument("--headline", choices=["signed_rank", "rank_sum"], default="signed_rank")
+    p.add_argument("--alpha", type=float, default=0.05)
+    p.add_argument("--out-csv", required=True, metavar="TABLE.csv")
+    p.add_argument("--out-md", required=True, metavar="TABLE.md")
+    p.add_argument("--out-tex", required=True, metavar="TABLE.tex")
+    p.set_defaults(func=_stats)
+
+    p = sub.add_parser("figures", help="the paper's figures (PNG/PDF by suffix)")
+    kinds = p.add_subparsers(dest="kind", required=True, metavar="KIND")
+
+    def figure(name: str, help_text: str, func) -> argparse.ArgumentParser:
+        q = kinds.add_parser(name, help=help_text)
+        q.add_argument("--out", nargs="+", required=True, metavar="FILE", help=".png and/or .pdf")
+        q.set_defaults(func=func)
+        return q
+
+    def conditions(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--conditions", nargs="+", required=True, metavar="CONDITION")
+        q.add_argument("--title", default="")
+        q.add_argument(
+            "--palette",
+            nargs="+",
+            metavar="CONDITION",
+            help="all conditions of the study, in order, so colours agree across figures",
+        )
+
+    q = figure("progression", "mean fitness / no. of LAs over generations", _figures_progression)
+    q.add_argument("--progression", required=True, metavar="PROGRESSION.csv")
+    q.add_argument("--measure", choices=["fitness", "linear_actuators"], default="fitness")
+    conditions(q)
+    q = figure("descriptors", "box plots of the 8 descriptors", _figures_descriptors)
+    q.add_argument("--runs", required=True, metavar="RUNS.csv")
+    conditions(q)
+    q = figure("best", "the best morphologies of a condition's runs", _figures_best)
+    q.add_argument("--best", nargs=2, action="append", required=True, metavar=("SEED", "BEST.json"))
+    q.add_argument("--count", type=int, default=10, help="how many of the best runs")
+    q.add_argument("--ncols", type=int, default=5)
+    _add_catalogue_args(q)
+    q = figure("environments", "the terrains, hill-shaded", _figures_environments)
+    q.add_argument(
+        "--terrain", nargs=2, action="append", required=True, metavar=("NAME", "TERRAIN.npz")
+    )
+    q = figure("modules", "the module set", _figures_modules)
+    _add_catalogue_args(q)
+    q = figure(
+        "parameters", "the EA-parameter table (figure, Markdown, LaTeX)", _figures_parameters
+    )
+    q.add_argument("--out-md", required=True, metavar="TABLE.md")
+    q.add_argument("--out-tex", required=True, metavar="TABLE.tex")
+    q.add_argument("--population-size", type=int, required=True)
+    q.add_argument("--offspring-size", type=int, required=True)
+    q.add_argument("--generations", type=int, required=True)
+    q.add_argument("--seconds", type=float, required=True)
+    q.add_argument("--runs", type=int, required=True, help="runs per condition")
+    q.add_argument("--target-angle-deg", type=float, required=True)
+    q.add_argument("--crossover", action=argparse.BooleanOptionalAction, default=True)
+
+
+def _simulate(args: argparse.Namespace) -> None:
+    import time
+    from pathlib import Path
+
+    import numpy as np
+
+    from evomorph.sim.evaluator import Evaluator, SimulationSettings, load_robot
+
+    if args.threads < 1:
+        raise InputError(f"--threads must be >= 1, got {args.threads}")
+    settings = SimulationSettings(
+        seconds=args.seconds,
+        **({} if args.timestep is None else {"timestep_s": args.timestep}),
+    )
+    if args.terrain == "plain":
+        from evomorph.sim.terrain import plain_terrain
+
+        terrain = plain_terrain()
+    else:
+        if not Path(args.terrain).is_file():
+            raise InputError(
+                f"unknown terrain {args.terrain!r}: give 'plain' or the path of a terrain .npz"
+            )
+        from evomorph.sim.terrain import load_terrain
+
+        terrain = load_terrain(args.terrain)
+    rng = None if args.random_brain is None else np.random.default_rng(args.random_brain)
+    robots = [load_robot(path, rng=rng) for path in args.robots]
+    start = time.perf_counter()
+    with Evaluator(terrain, settings, threads=args.threads) as evaluator:
+        results = evaluator.evaluate(robots)
+    wall = time.perf_counter() - start
+    for path, result in zip(args.robots, results, strict=True):
+        print(json.dumps({"robot": path, **result.to_dict()}))
+    print(
+        json.dumps(
+            {
+                "evaluations": len(results),
+                "wall_s": round(wall, 4),
+                "evaluations_per_s": round(len(results) / wall, 3) if wall > 0 else None,
+            }
+        )
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="evomorph",
@@ -42,6 +322,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("body", metavar="BODY.json")
     p.add_argument("out", metavar="OUT.png")
     p.set_defaults(func=_draw)
+
+    p = sub.add_parser(
+        "simulate", help="simulate robots (body or {body, brain} JSON) and print their fitness"
+    )
+    p.add_argument("robots", nargs="+", metavar="ROBOT.json")
+    p.add_argument("--terrain", default="plain", help="'plain' or a terrain .npz (default plain)")
+    p.add_argument("--seconds", type=float, default=30.0, help="simulated seconds (default 30)")
+    p.add_argument("--timestep", type=float, default=None, help="physics step in s")
+    p.add_argument("--threads", type=int, default=1, help="worker threads (default 1)")
+    p.add_argument(
+        "--random-brain", type=int, default=None, metavar="SEED",
+        help="draw CPG weights for robots without a brain from this seed",
+    )
+    p.set_defaults(func=_simulate)
+
+    _add_analysis_parsers(sub)
 
     return parser
 
