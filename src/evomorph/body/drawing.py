@@ -56,6 +56,12 @@ def _as_body(body: Body | BodyNode) -> Body:
     return place(body) if isinstance(body, BodyNode) else body
 
 
+def _bounds(boxes) -> tuple[np.ndarray, np.ndarray]:
+    centers = np.array([b.center_m for b in boxes])
+    halves = np.array([b.half_size_m for b in boxes])
+    return (centers - halves).min(axis=0), (centers + halves).max(axis=0)
+
+
 def _part_color(part: str, is_linear_actuator: bool) -> str:
     if part == "frame" and is_linear_actuator:
         return PART_COLORS["la_frame"]
@@ -73,12 +79,15 @@ def draw_body(
     line_width: float = 0.4,
     show_axes: bool = False,
     pad_m: float = 0.005,
+    zoom: float = 1.25,
+    span_m: tuple[float, float, float] | None = None,
 ) -> None:
     """Draw ``body`` (a tree or a placed body) on the 3D axes ``ax`` at true module sizes.
 
     Equal aspect (one metre is as long along x, y and z); the core's front (+y) points away
     from the viewer to the upper right at the default view. Axes are hidden unless
-    ``show_axes``.
+    ``show_axes``. ``span_m`` fixes the size of the drawn region (x, y, z extents in m, centred
+    on the body) so that several panels share one scale; by default it fits the body.
     """
     placed = _as_body(body)
     boxes = layout(placed, catalogue).boxes
@@ -100,13 +109,16 @@ def draw_body(
         )
     )
 
-    points = np.concatenate(faces)
-    low = points.min(axis=0) - pad_m
-    high = points.max(axis=0) + pad_m
+    low, high = _bounds(boxes)
+    if span_m is not None:
+        middle = (low + high) / 2
+        half = np.maximum(np.asarray(span_m, dtype=float), high - low) / 2
+        low, high = middle - half, middle + half
+    low, high = low - pad_m, high + pad_m
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
     ax.set_zlim(low[2], high[2])
-    ax.set_box_aspect(tuple(float(v) for v in high - low))
+    ax.set_box_aspect(tuple(float(v) for v in high - low), zoom=zoom)
     ax.view_init(elev=elev, azim=azim)
     if show_axes:
         ax.set_xlabel("x (m)", fontsize=6)
@@ -130,6 +142,7 @@ def _save_atomic(fig: Figure, out_path: str | Path, *, dpi: int) -> Path:
     try:
         with os.fdopen(fd, "wb") as handle:
             fig.savefig(handle, format=fmt_name, dpi=dpi, metadata=metadata)
+        os.chmod(tmp_name, 0o644)  # mkstemp creates 0600; a figure is an ordinary output file
         os.replace(tmp_name, out)
     except BaseException:
         Path(tmp_name).unlink(missing_ok=True)
@@ -166,9 +179,11 @@ def draw_bodies(
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
     panel_in: float = 2.2,
     dpi: int = 200,
+    same_scale: bool = True,
 ) -> Path:
     """Several bodies in a grid of 3D panels (row by row), each with its title, saved
-    atomically as PNG or PDF; e.g. the ten best morphologies of a condition."""
+    atomically as PNG or PDF; e.g. the ten best morphologies of a condition. With
+    ``same_scale`` every panel shows the same physical extent, so sizes compare truly."""
     if len(bodies) != len(titles):
         raise ValueError(f"{len(bodies)} bodies but {len(titles)} titles")
     if not bodies:
@@ -177,10 +192,15 @@ def draw_bodies(
         raise ValueError(f"ncols must be >= 1, got {ncols}")
     ncols = min(ncols, len(bodies))
     nrows = -(-len(bodies) // ncols)
+    placed = [_as_body(b) for b in bodies]
+    span = None
+    if same_scale:
+        extents = [np.subtract(*_bounds(layout(b, catalogue).boxes)[::-1]) for b in placed]
+        span = tuple(float(v) for v in np.max(extents, axis=0))
     fig = Figure(figsize=(panel_in * ncols, panel_in * nrows))
-    for i, (body, title) in enumerate(zip(bodies, titles, strict=True)):
+    for i, (body, title) in enumerate(zip(placed, titles, strict=True)):
         ax = fig.add_subplot(nrows, ncols, i + 1, projection="3d")
-        draw_body(ax, body, catalogue)
+        draw_body(ax, body, catalogue, span_m=span)
         ax.set_title(title, fontsize=8, pad=0)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.94, wspace=0.02, hspace=0.1)
     return _save_atomic(fig, out_path, dpi=dpi)

@@ -125,6 +125,8 @@ def loads_body(text: str) -> BodyNode:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise BodyError(f"malformed JSON: {exc}") from None
+    except RecursionError:
+        raise BodyError("malformed JSON: nested too deeply") from None
     return parse_body(data)
 
 
