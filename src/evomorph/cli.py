@@ -307,6 +307,54 @@ def _simulate(args: argparse.Namespace) -> None:
     )
 
 
+def _evolve(args: argparse.Namespace) -> None:
+    import logging
+
+    from evomorph.config import load_study_config
+    from evomorph.evolution.settings import EvolutionSettings
+    from evomorph.evolution.simulated import evolve_simulated
+    from evomorph.sim.terrain import load_terrain, plain_terrain, rough_terrain
+
+    study = load_study_config(args.config)
+    condition = study.condition(args.condition)
+    threads = study.threads if args.threads is None else args.threads
+    if threads < 1:
+        raise InputError(f"--threads must be >= 1, got {threads}")
+    if args.seed < 0:
+        raise InputError(f"--seed must be >= 0, got {args.seed}")
+    if args.terrain is not None:
+        terrain = load_terrain(args.terrain)
+    else:
+        tc = study.terrains[condition.terrain]
+        if tc.kind == "plain":
+            terrain = plain_terrain()
+        else:
+            terrain = rough_terrain(
+                size_m=tc.size_m, roughness=tc.roughness, seed=tc.seed, spacing_m=tc.spacing_m
+            )
+    ev = study.evolution
+    settings = EvolutionSettings(
+        population_size=ev.population_size,
+        offspring_size=ev.offspring_size,
+        generations=ev.generations,
+        seed=args.seed,
+        crossover=ev.crossover,
+        initial_mutations=ev.initial_mutations,
+        modules=condition.modules,
+    )
+    logging.basicConfig(
+        level=logging.INFO, stream=sys.stderr, format="%(asctime)s %(name)s: %(message)s"
+    )
+    evolve_simulated(
+        settings,
+        condition=condition.name,
+        terrain=terrain,
+        simulation=study.simulation_settings(condition.name),
+        out_dir=args.out,
+        threads=threads,
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="evomorph",
@@ -336,6 +384,24 @@ def build_parser() -> argparse.ArgumentParser:
         help="draw CPG weights for robots without a brain from this seed",
     )
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser(
+        "evolve", help="run (or resume) one seed of one condition: CPPN-NEAT (mu + lambda)"
+    )
+    p.add_argument("--config", required=True, metavar="CONFIG.yaml")
+    p.add_argument("--condition", required=True, metavar="NAME")
+    p.add_argument("--seed", type=int, required=True, metavar="N")
+    p.add_argument(
+        "--out", required=True, metavar="DIR", help="run directory (resumes if it has a state)"
+    )
+    p.add_argument("--threads", type=int, default=None, help="worker threads (default: config)")
+    p.add_argument(
+        "--terrain",
+        default=None,
+        metavar="PATH.npz",
+        help="terrain file to use instead of generating the condition's terrain",
+    )
+    p.set_defaults(func=_evolve)
 
     _add_analysis_parsers(sub)
 

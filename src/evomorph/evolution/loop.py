@@ -1,0 +1,462 @@
+"""The steady-state (mu + lambda) loop of SPEC.md §8: one condition, one seed, resumable.
+
+Generation 0 is mu random individuals (minimal CPPNs + ``initial_mutations`` mutations for
+body and brain). Each later generation makes lambda offspring — two distinct parents by
+binary tournaments; body child = mutate(crossover(body1, body2)), brain likewise (or a copy
+of parent 1's genomes before mutation when crossover is off) — evaluates them in one batch,
+and keeps mu survivors from the mu + lambda pool by repeated binary tournaments without
+replacement. Invalid individuals have fitness −inf. Nothing is re-evaluated.
+
+Two random streams, both derived from the seed and saved in the state file: one for
+neat-python (the global `random` module, swapped in by `neat_random`), one for selection.
+
+Files in the run directory: ``state/state.json`` (atomic, after every generation),
+``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end
+``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import random
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+from neat.genome import DefaultGenome
+
+from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES, Description, describe
+from evomorph.body.grid import place
+from evomorph.body.tree import BodyNode, parse_body
+from evomorph.brain.weights import CpgWeights
+from evomorph.errors import InputError
+from evomorph.evolution.records import EVALUATIONS_SCHEMA, HISTORY_SCHEMA, Journal, write_parquet
+from evomorph.evolution.selection import select_parents, select_survivors
+from evomorph.evolution.settings import EvolutionSettings
+from evomorph.evolution.state import load_state, new_state_header, write_atomic
+from evomorph.genome.body_cppn import body_space, develop_body
+from evomorph.genome.brain_cppn import brain_space, develop_brain
+from evomorph.genome.neat_config import (
+    CppnSpace,
+    neat_random,
+    random_state_for,
+    state_from_json,
+    state_to_json,
+)
+
+log = logging.getLogger("evomorph.evolve")
+
+
+class Outcome(Protocol):
+    """What an evaluation returns (`evomorph.sim.evaluator.EvaluationResult` fits)."""
+
+    fitness: float
+    valid: bool
+    reason: str
+
+
+#: Evaluates a batch of (body, brain) pairs, results in input order.
+BatchEvaluate = Callable[[Sequence[tuple[BodyNode, CpgWeights]]], Sequence[Outcome]]
+
+
+@dataclass(kw_only=True)
+class Individual:
+    """One robot: genomes, phenotype, lineage and evaluation outcome."""
+
+    id: int
+    generation: int
+    parent1: int | None
+    parent2: int | None
+    body_genome: DefaultGenome
+    brain_genome: DefaultGenome
+    body: BodyNode
+    brain: CpgWeights
+    description: Description
+    fitness: float = -math.inf
+    valid: bool = False
+    reason: str = ""
+    _state_json: str | None = field(default=None, repr=False, compare=False)
+
+    def state_json(self) -> str:
+        """`to_dict` as JSON, computed once (an individual does not change once evaluated)."""
+        if self._state_json is None:
+            self._state_json = json.dumps(self.to_dict(), allow_nan=True, separators=(",", ":"))
+        return self._state_json
+
+    def morphology(self) -> list[float | int]:
+        d = self.description
+        return [getattr(d, n) for n in DESCRIPTOR_NAMES] + [getattr(d, n) for n in COUNT_NAMES]
+
+    def evaluation_row(self) -> list[Any]:
+        return [
+            self.id,
+            self.generation,
+            self.parent1,
+            self.parent2,
+            self.fitness,
+            self.valid,
+            self.reason,
+            *self.morphology(),
+            json.dumps(self.body.to_dict(), separators=(",", ":")),
+            json.dumps(self.brain.to_dict(), separators=(",", ":")),
+        ]
+
+    def history_row(self, generation: int) -> list[Any]:
+        return [generation, self.id, self.parent1, self.parent2, self.fitness, *self.morphology()]
+
+    def robot_dict(self) -> dict[str, Any]:
+        """The robot JSON (`evomorph simulate`) with id and fitness metadata."""
+        return {
+            "body": self.body.to_dict(),
+            "brain": self.brain.to_dict(),
+            "id": self.id,
+            "generation": self.generation,
+            "fitness": self.fitness if math.isfinite(self.fitness) else None,
+        }
+
+    def to_dict(self, *, exact: bool = True) -> dict[str, Any]:
+        """Everything, genomes included: for the state file (``exact``: fitness −inf kept)
+        or for final_population.json (strict JSON: non-finite fitness as null)."""
+        return {
+            **self.robot_dict(),
+            "fitness": self.fitness if exact or math.isfinite(self.fitness) else None,
+            "parent1": self.parent1,
+            "parent2": self.parent2,
+            "valid": self.valid,
+            "reason": self.reason,
+            "description": self.description.to_dict(),
+            "body_genome": CppnSpace.to_dict(self.body_genome),
+            "brain_genome": CppnSpace.to_dict(self.brain_genome),
+        }
+
+
+@dataclass(kw_only=True)
+class GenerationStats:
+    """Timing and summary of one generation (seconds)."""
+
+    generation: int
+    evaluations: int
+    wall_s: float
+    evaluate_s: float
+    best_fitness: float
+    mean_fitness: float
+
+
+@dataclass(kw_only=True)
+class EvolutionResult:
+    """What `evolve` returns: the best individual ever and per-generation statistics of this
+    invocation (a resumed run reports only the generations it ran)."""
+
+    out_dir: Path
+    best: Individual
+    population: list[Individual]
+    resumed_from: int | None
+    generations: list[GenerationStats] = field(default_factory=list)
+
+
+class _Run:
+    def __init__(
+        self,
+        settings: EvolutionSettings,
+        evaluate: BatchEvaluate,
+        out_dir: Path,
+        identity: Mapping[str, Any],
+    ) -> None:
+        self.settings = settings
+        self.evaluate = evaluate
+        self.out_dir = out_dir
+        self.state_dir = out_dir / "state"
+        self.state_path = self.state_dir / "state.json"
+        self.identity = json.loads(
+            json.dumps({"evolution": settings.identity(), **identity}, allow_nan=True)
+        )
+        self.body_space = body_space(settings.modules, settings.operators)
+        self.brain_space = brain_space(settings.operators)
+        self.history = Journal(self.state_dir / "history.jsonl")
+        self.evaluations = Journal(self.state_dir / "evaluations.jsonl")
+        self.neat_state = random_state_for(settings.seed, "neat")
+        self.selection = random.Random()
+        self.selection.setstate(random_state_for(settings.seed, "selection"))
+        self.generation = -1
+        self.next_id = 0
+        self.population: list[Individual] = []
+        self.best: Individual | None = None
+        self.lengths = {"history": 0, "evaluations": 0}
+
+    # -- individuals ----------------------------------------------------------------------
+
+    def _develop(
+        self,
+        key: int,
+        generation: int,
+        parents: tuple[int | None, int | None],
+        body_genome: DefaultGenome,
+        brain_genome: DefaultGenome,
+    ) -> Individual:
+        body = develop_body(self.body_space, body_genome, self.settings.modules)
+        placed = place(body)
+        brain = develop_brain(self.brain_space, brain_genome, placed)
+        return Individual(
+            id=key,
+            generation=generation,
+            parent1=parents[0],
+            parent2=parents[1],
+            body_genome=body_genome,
+            brain_genome=brain_genome,
+            body=body,
+            brain=brain,
+            description=describe(placed),
+        )
+
+    def _new_id(self) -> int:
+        key = self.next_id
+        self.next_id += 1
+        return key
+
+    def _initial(self) -> list[Individual]:
+        m = self.settings.initial_mutations
+        out = []
+        with neat_random(self.neat_state) as after:
+            for _ in range(self.settings.population_size):
+                key = self._new_id()
+                body = self.body_space.new_genome(key, m)
+                brain = self.brain_space.new_genome(key, m)
+                out.append(self._develop(key, 0, (None, None), body, brain))
+        self.neat_state = after[0]
+        return out
+
+    def _offspring(self, generation: int) -> list[Individual]:
+        pop = self.population
+        fitness = [ind.fitness for ind in pop]
+        self.body_space.start_generation()
+        self.brain_space.start_generation()
+        out = []
+        with neat_random(self.neat_state) as after:
+            for _ in range(self.settings.offspring_size):
+                i, j = select_parents(fitness, self.selection)
+                p1, p2 = pop[i], pop[j]
+                key = self._new_id()
+                genomes = []
+                for space, g1, g2 in (
+                    (self.body_space, p1.body_genome, p2.body_genome),
+                    (self.brain_space, p1.brain_genome, p2.brain_genome),
+                ):
+                    if self.settings.crossover:
+                        child = space.crossover(g1, p1.fitness, g2, p2.fitness, key)
+                    else:
+                        child = space.copy(g1, key)
+                    space.mutate(child)
+                    genomes.append(child)
+                out.append(self._develop(key, generation, (p1.id, p2.id), *genomes))
+        self.neat_state = after[0]
+        return out
+
+    def _evaluate(self, batch: list[Individual]) -> float:
+        start = time.perf_counter()
+        results = self.evaluate([(ind.body, ind.brain) for ind in batch])
+        elapsed = time.perf_counter() - start
+        if len(results) != len(batch):
+            raise RuntimeError(f"the evaluator returned {len(results)} results for {len(batch)}")
+        for ind, res in zip(batch, results, strict=True):
+            f = float(res.fitness)
+            ind.valid = bool(res.valid) and not math.isnan(f)
+            ind.fitness = f if ind.valid else -math.inf
+            ind.reason = str(res.reason or "")
+            if not ind.valid:
+                log.info("individual %d is invalid: %s", ind.id, ind.reason or "NaN fitness")
+            if self.best is None or ind.fitness > self.best.fitness:
+                self.best = ind
+        return elapsed
+
+    # -- state ----------------------------------------------------------------------------
+
+    def _commit(self, born: list[Individual]) -> None:
+        self.lengths["evaluations"] = self.evaluations.append(i.evaluation_row() for i in born)
+        self.lengths["history"] = self.history.append(
+            i.history_row(self.generation) for i in self.population
+        )
+        assert self.best is not None
+        head = {
+            **new_state_header(self.identity),
+            "generation": self.generation,
+            "next_id": self.next_id,
+            "random": {
+                "neat": state_to_json(self.neat_state),
+                "selection": state_to_json(self.selection.getstate()),
+            },
+            "trackers": {
+                "body": self.body_space.tracker_state(),
+                "brain": self.brain_space.tracker_state(),
+            },
+            "journals": dict(self.lengths),
+        }
+        text = json.dumps(head, allow_nan=True, separators=(",", ":"))
+        population = ",".join(ind.state_json() for ind in self.population)
+        text = f'{text[:-1]},"population":[{population}],"best":{self.best.state_json()}}}'
+        write_atomic(self.state_path, text)
+
+    def _individual_from(self, data: Mapping[str, Any]) -> Individual:
+        key = int(data["id"])
+        ind = Individual(
+            id=key,
+            generation=int(data["generation"]),
+            parent1=data["parent1"],
+            parent2=data["parent2"],
+            body_genome=self.body_space.from_dict(data["body_genome"], key),
+            brain_genome=self.brain_space.from_dict(data["brain_genome"], key),
+            body=parse_body(data["body"]),
+            brain=CpgWeights.from_dict(data["brain"]),
+            description=Description(**data["description"]),
+            fitness=float(data["fitness"]),
+            valid=bool(data["valid"]),
+            reason=str(data["reason"]),
+        )
+        return ind
+
+    def resume(self) -> int | None:
+        """Restore from the state file if there is one; the generation it holds, or None."""
+        if not self.state_path.exists():
+            self.history.reset(0)
+            self.evaluations.reset(0)
+            return None
+        state = load_state(self.state_path, self.identity)
+        try:
+            self.generation = int(state["generation"])
+            self.next_id = int(state["next_id"])
+            self.neat_state = state_from_json(state["random"]["neat"])
+            self.selection.setstate(state_from_json(state["random"]["selection"]))
+            self.body_space.restore_tracker(state["trackers"]["body"])
+            self.brain_space.restore_tracker(state["trackers"]["brain"])
+            self.population = [self._individual_from(d) for d in state["population"]]
+            self.best = self._individual_from(state["best"])
+            self.lengths = {k: int(state["journals"][k]) for k in ("history", "evaluations")}
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise InputError(
+                f"{self.state_path}: the state file is corrupt ({exc!r}); delete it to start over"
+            ) from None
+        except InputError as exc:
+            raise InputError(f"{self.state_path}: {exc}") from None
+        if len(self.population) != self.settings.population_size:
+            raise InputError(f"{self.state_path}: the population has the wrong size")
+        self.history.reset(self.lengths["history"])
+        self.evaluations.reset(self.lengths["evaluations"])
+        return self.generation
+
+    # -- outputs --------------------------------------------------------------------------
+
+    def finish(self) -> None:
+        assert self.best is not None
+        write_parquet(self.history.rows(), HISTORY_SCHEMA, self.out_dir / "history.parquet")
+        write_parquet(
+            self.evaluations.rows(), EVALUATIONS_SCHEMA, self.out_dir / "evaluations.parquet"
+        )
+        final = {
+            "generation": self.generation,
+            **self.identity,
+            "individuals": [ind.to_dict(exact=False) for ind in self.population],
+        }
+        final["best"] = self.best.to_dict(exact=False)
+        write_atomic(self.out_dir / "final_population.json", json.dumps(final, indent=1) + "\n")
+        # best.json is the plain robot JSON that `evomorph simulate` reads.
+        best = {"body": self.best.body.to_dict(), "brain": self.best.brain.to_dict()}
+        write_atomic(self.out_dir / "best.json", json.dumps(best, indent=1) + "\n")
+
+    # -- the loop -------------------------------------------------------------------------
+
+    def _log(self, stats: GenerationStats, started: float, done: int) -> None:
+        pop = self.population
+        total = self.settings.generations
+        sizes = [ind.description.size for ind in pop]
+        las = [ind.description.linear_actuators for ind in pop]
+        per_gen = (time.perf_counter() - started) / max(done, 1)
+        eta = per_gen * (total - stats.generation)
+        rate = stats.evaluations / stats.wall_s if stats.wall_s > 0 else math.inf
+        log.info(
+            "generation %d/%d: best %.4f mean %.4f | mean size %.2f | LA %d (%.2f per robot) | "
+            "%.1f evaluations/s | EA overhead %.1f%% | ETA %s",
+            stats.generation,
+            total,
+            stats.best_fitness,
+            stats.mean_fitness,
+            sum(sizes) / len(sizes),
+            sum(las),
+            sum(las) / len(las),
+            rate,
+            100.0 * (stats.wall_s - stats.evaluate_s) / stats.evaluate_s
+            if stats.evaluate_s > 0
+            else 0.0,
+            time.strftime("%H:%M:%S", time.gmtime(eta)),
+        )
+
+    def _stats(self, generation: int, n: int, wall: float, evaluate: float) -> GenerationStats:
+        finite = [i.fitness for i in self.population if math.isfinite(i.fitness)]
+        return GenerationStats(
+            generation=generation,
+            evaluations=n,
+            wall_s=wall,
+            evaluate_s=evaluate,
+            best_fitness=max(finite) if finite else -math.inf,
+            mean_fitness=sum(finite) / len(finite) if finite else math.nan,
+        )
+
+    def run(self) -> EvolutionResult:
+        self.state_dir.mkdir(parents=True, exist_ok=True)
+        resumed = self.resume()
+        if resumed is not None:
+            log.info("resuming %s after generation %d", self.out_dir, resumed)
+        stats: list[GenerationStats] = []
+        started = time.perf_counter()
+        if self.generation < 0:
+            t0 = time.perf_counter()
+            born = self._initial()
+            t_eval = self._evaluate(born)
+            self.population = born
+            self.generation = 0
+            self._commit(born)
+            stats.append(self._stats(0, len(born), time.perf_counter() - t0, t_eval))
+            self._log(stats[-1], started, len(stats))
+        while self.generation < self.settings.generations:
+            t0 = time.perf_counter()
+            generation = self.generation + 1
+            born = self._offspring(generation)
+            t_eval = self._evaluate(born)
+            pool = self.population + born
+            chosen = select_survivors(
+                [ind.fitness for ind in pool], self.settings.population_size, self.selection
+            )
+            self.population = sorted((pool[i] for i in chosen), key=lambda ind: ind.id)
+            self.generation = generation
+            self._commit(born)
+            stats.append(self._stats(generation, len(born), time.perf_counter() - t0, t_eval))
+            self._log(stats[-1], started, len(stats))
+        self.finish()
+        assert self.best is not None
+        return EvolutionResult(
+            out_dir=self.out_dir,
+            best=self.best,
+            population=list(self.population),
+            resumed_from=resumed,
+            generations=stats,
+        )
+
+
+def evolve(
+    settings: EvolutionSettings,
+    evaluate: BatchEvaluate,
+    out_dir: str | Path,
+    *,
+    identity: Mapping[str, Any] | None = None,
+) -> EvolutionResult:
+    """Run (or resume, or finish) one evolution run into ``out_dir``.
+
+    ``evaluate`` scores a batch of (body, brain) pairs; ``identity`` is JSON-ready data
+    that, with ``settings``, determines the results (condition, terrain, simulation
+    settings); a state file of a run with another identity is refused.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return _Run(settings, evaluate, out, identity or {}).run()

@@ -1,0 +1,67 @@
+"""An evolution run whose robots are simulated: `evolve` with the MuJoCo batch evaluator.
+
+One `Evaluator` per run, reused for every generation's batch. The run's identity (which a
+state file must match) holds the condition, the simulation settings and the terrain's
+parameters and a SHA-256 of its height grid; the number of threads is not part of it
+(results do not depend on it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from evomorph.body.tree import BodyNode
+from evomorph.brain.weights import CpgWeights
+from evomorph.evolution.loop import EvolutionResult, evolve
+from evomorph.evolution.settings import EvolutionSettings
+from evomorph.sim.evaluator import EvaluationResult, Evaluator, Robot, SimulationSettings
+from evomorph.sim.terrain import Terrain
+
+
+def terrain_identity(terrain: Terrain) -> dict[str, Any]:
+    """Kind, spacing, size, roughness, seed and a SHA-256 of the height grid."""
+    heights = np.ascontiguousarray(terrain.heights_m, dtype="<f8")
+    return {
+        "kind": terrain.kind,
+        "spacing_m": float(terrain.spacing_m),
+        "size_m": float(terrain.size_m),
+        "roughness": float(terrain.roughness),
+        "seed": terrain.seed,
+        "shape": list(heights.shape),
+        "heights_sha256": hashlib.sha256(heights.tobytes()).hexdigest(),
+    }
+
+
+def simulation_identity(settings: SimulationSettings) -> dict[str, Any]:
+    """The simulation settings (module catalogue included) as JSON-ready data."""
+    return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
+
+
+def evolve_simulated(
+    settings: EvolutionSettings,
+    *,
+    condition: str,
+    terrain: Terrain,
+    simulation: SimulationSettings,
+    out_dir: str | Path,
+    threads: int = 1,
+) -> EvolutionResult:
+    """Run (or resume) one condition's run for ``settings.seed`` into ``out_dir``."""
+    identity = {
+        "condition": condition,
+        "simulation": simulation_identity(simulation),
+        "terrain": terrain_identity(terrain),
+    }
+    with Evaluator(terrain, simulation, threads=threads) as evaluator:
+
+        def evaluate(batch: Sequence[tuple[BodyNode, CpgWeights]]) -> list[EvaluationResult]:
+            return evaluator.evaluate([Robot(body=b, brain=w) for b, w in batch])
+
+        return evolve(settings, evaluate, out_dir, identity=identity)
