@@ -61,35 +61,40 @@ _Node = tuple[int, Callable[[float], float], float, float, tuple[tuple[int, floa
 class Cppn:
     """A genome compiled for fast repeated queries: ``cppn(inputs) -> outputs``."""
 
-    __slots__ = ("_input_keys", "_nodes", "_output_keys")
+    __slots__ = ("_n_inputs", "_n_values", "_nodes", "_outputs")
 
     def __init__(self, genome: DefaultGenome, config: DefaultGenomeConfig) -> None:
         enabled = [key for key, cg in genome.connections.items() if cg.enabled]
         layers, _ = feed_forward_layers(config.input_keys, config.output_keys, enabled)
+        # Value slots: inputs first, then nodes in evaluation order.
+        slot = {k: i for i, k in enumerate(config.input_keys)}
+        order = [key for layer in layers for key in sorted(layer)]
+        for key in order:
+            slot[key] = len(slot)
         # Same link selection as neat.nn.FeedForwardNetwork: every enabled link into a node of
-        # a layer, from an input or a computed node, in the genome's connection order.
-        computed = set(config.input_keys)
-        for layer in layers:
-            computed.update(layer)
+        # a layer from an input or a computed node, in the genome's connection order.
+        incoming: dict[int, list[tuple[int, float]]] = {key: [] for key in order}
+        for i, o in enabled:
+            if o in incoming and i in slot:
+                incoming[o].append((slot[i], genome.connections[(i, o)].weight))
         nodes: list[_Node] = []
-        for layer in layers:
-            for key in sorted(layer):
-                links = tuple(
-                    (i, genome.connections[(i, o)].weight)
-                    for i, o in enabled
-                    if o == key and i in computed
-                )
-                ng = genome.nodes[key]
-                nodes.append((key, ACTIVATIONS[ng.activation], ng.bias, ng.response, links))
+        for key in order:
+            ng = genome.nodes[key]
+            act = ACTIVATIONS[ng.activation]
+            nodes.append((slot[key], act, ng.bias, ng.response, tuple(incoming[key])))
         self._nodes = tuple(nodes)
-        self._input_keys = tuple(config.input_keys)
-        self._output_keys = tuple(config.output_keys)
+        self._n_inputs = len(config.input_keys)
+        self._n_values = len(slot) + 1  # the last slot stays 0.0: outputs never computed
+        self._outputs = tuple(slot.get(k, len(slot)) for k in config.output_keys)
 
     def __call__(self, inputs: Sequence[float]) -> list[float]:
-        if len(inputs) != len(self._input_keys):
-            raise ValueError(f"expected {len(self._input_keys)} inputs, got {len(inputs)}")
-        values: dict[int, float] = dict(zip(self._input_keys, inputs, strict=True))
-        for key, act, bias, response, links in self._nodes:
-            s = sum(values.get(i, 0.0) * w for i, w in links)
-            values[key] = act(bias + response * s)
-        return [values.get(k, 0.0) for k in self._output_keys]
+        if len(inputs) != self._n_inputs:
+            raise ValueError(f"expected {self._n_inputs} inputs, got {len(inputs)}")
+        values = [0.0] * self._n_values
+        values[: self._n_inputs] = inputs
+        for index, act, bias, response, links in self._nodes:
+            s = 0
+            for i, w in links:
+                s += values[i] * w
+            values[index] = act(bias + response * s)
+        return [values[i] for i in self._outputs]

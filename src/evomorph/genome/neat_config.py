@@ -274,8 +274,7 @@ class CppnSpace:
         if name == "weights":
             if not genome.connections:
                 return False
-            for cg in genome.connections.values():
-                cg.mutate(config)
+            self._mutate_weights(genome)
             return True
         if name == "activation":
             hidden = [k for k in genome.nodes if k not in config.output_keys]
@@ -286,6 +285,24 @@ class CppnSpace:
             node.activation = random.choice(others)
             return True
         raise ValueError(f"unknown operator {name!r}")
+
+    def _mutate_weights(self, genome: DefaultGenome) -> None:
+        """neat-python's `FloatAttribute.mutate_value` for every weight, inlined (the hot
+        path of mutation): perturb with probability ``weight_mutate_rate`` by N(0, σ),
+        else replace with probability ``weight_replace_rate`` by a new U(−h, h) weight;
+        clamp to ±``max_weight``. Same draws from the same stream as neat-python."""
+        c = self.config
+        mutate_rate, replace_rate = c.weight_mutate_rate, c.weight_replace_rate
+        power, lo, hi = c.weight_mutate_power, c.weight_min_value, c.weight_max_value
+        init_lo = max(lo, c.weight_init_mean - 2 * c.weight_init_stdev)
+        init_hi = min(hi, c.weight_init_mean + 2 * c.weight_init_stdev)
+        rand, gauss, uniform = random.random, random.gauss, random.uniform
+        for cg in genome.connections.values():
+            r = rand()
+            if r < mutate_rate:
+                cg.weight = max(min(cg.weight + gauss(0.0, power), hi), lo)
+            elif r < replace_rate + mutate_rate:
+                cg.weight = uniform(init_lo, init_hi)
 
     # -- phenotype and JSON -------------------------------------------------------------
 
