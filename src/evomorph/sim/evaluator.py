@@ -1,0 +1,428 @@
+"""The batch evaluator: many robots on one terrain, 30 s each, with directed-locomotion fitness.
+
+Per robot, everything is prepared once (SPEC.md §4, §6): the body is placed and checked for
+physical overlaps, the MJCF model compiled, the CPG's open-loop outputs for every control
+tick computed with numpy, and an integer schedule of control ticks (8 Hz) and position
+samples (5 Hz) laid out in physics steps. The episode loop then alternates a few array
+operations in Python with `mujoco.mj_step(model, data, nstep=k)` in C.
+
+Steering reads the core's pose (free-joint qpos) once per control tick. A robot whose state
+becomes NaN/inf or explodes (MuJoCo warnings BADQACC/BADQPOS/BADQVEL, after which MuJoCo
+silently resets the state; or a core leaving the plausible region) is invalid with fitness
+−inf and a reason; the batch goes on. Evaluation is deterministic, so the results do not
+depend on the number of worker threads (MuJoCo releases the GIL while stepping).
+
+Units: seconds, metres, radians.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import numpy as np
+
+from evomorph.body.grid import place
+from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue
+from evomorph.body.tree import BodyError, BodyNode
+from evomorph.brain.cpg import STEERING_EXPONENT, control_ticks, cpg_outputs
+from evomorph.brain.weights import CpgWeights
+from evomorph.errors import InputError
+from evomorph.fitness import directed_locomotion, path_length_m
+from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model
+
+if TYPE_CHECKING:
+    from evomorph.sim.terrain import Terrain
+
+#: Distance (m) of the steering target point from the start, along the target direction.
+TARGET_DISTANCE_M = 10.0
+#: A core farther than this (m) from the origin, or this far below the terrain, has exploded.
+EXPLODED_M = 100.0
+
+_BAD_WARNINGS = (
+    ("BADQACC", mujoco.mjtWarning.mjWARN_BADQACC),
+    ("BADQPOS", mujoco.mjtWarning.mjWARN_BADQPOS),
+    ("BADQVEL", mujoco.mjtWarning.mjWARN_BADQVEL),
+    ("CONTACTFULL", mujoco.mjtWarning.mjWARN_CONTACTFULL),
+    ("CNSTRFULL", mujoco.mjtWarning.mjWARN_CNSTRFULL),
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulationSettings:
+    """How robots are simulated: duration (s), physics step (s), control and sampling rates
+    (Hz), target direction β0 (rad from +x), steering on/off, fitness cap, module catalogue,
+    friction cone and impratio (see docs/reproduction.md for the choice)."""
+
+    seconds: float = 30.0
+    timestep_s: float = 0.005
+    control_hz: float = 8.0
+    sample_hz: float = 5.0
+    target_angle_rad: float = math.pi / 3
+    steering: bool = True
+    fitness_cap: float | None = 50.0
+    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE
+    cone: str = "pyramidal"
+    impratio: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("seconds", "timestep_s", "control_hz", "sample_hz", "impratio"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"simulation {name} must be a number, got {value!r}")
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"simulation {name} must be > 0, got {value!r}")
+        if self.timestep_s > 1.0 / self.control_hz:
+            raise InputError(
+                f"simulation timestep_s {self.timestep_s} is longer than a control tick "
+                f"({1.0 / self.control_hz} s)"
+            )
+        if self.cone not in ("pyramidal", "elliptic"):
+            raise InputError(
+                f"simulation cone must be 'pyramidal' or 'elliptic', got {self.cone!r}"
+            )
+
+    @property
+    def physics(self) -> PhysicsOptions:
+        """The MuJoCo options these settings imply."""
+        return PhysicsOptions(timestep_s=self.timestep_s, cone=self.cone, impratio=self.impratio)
+
+    @property
+    def total_steps(self) -> int:
+        """Physics steps in one episode."""
+        return max(1, round(self.seconds / self.timestep_s))
+
+    @property
+    def samples(self) -> int:
+        """Core position samples per episode, t = 0 included (151 for 30 s at 5 Hz)."""
+        return math.floor(self.seconds * self.sample_hz + 1e-9) + 1
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot to evaluate: its body tree and the CPG weights of its brain."""
+
+    body: BodyNode
+    brain: CpgWeights
+
+
+@dataclass(frozen=True, kw_only=True)
+class EvaluationResult:
+    """The outcome of one evaluation. Positions are the core's XY (m); ``trajectory_xy`` has one
+    row per 5 Hz sample from t = 0. Invalid robots have fitness −inf and a ``reason``."""
+
+    fitness: float
+    valid: bool
+    reason: str = ""
+    start_xy: tuple[float, float] = (math.nan, math.nan)
+    end_xy: tuple[float, float] = (math.nan, math.nan)
+    path_length_m: float = math.nan
+    trajectory_xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+
+    @classmethod
+    def invalid(cls, reason: str, trajectory_xy: np.ndarray | None = None) -> EvaluationResult:
+        return cls(
+            fitness=-math.inf,
+            valid=False,
+            reason=reason,
+            trajectory_xy=np.empty((0, 2)) if trajectory_xy is None else trajectory_xy,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (no trajectory); non-finite numbers become None."""
+
+        def num(v: float) -> float | None:
+            return float(v) if math.isfinite(v) else None
+
+        return {
+            "fitness": num(self.fitness),
+            "start": [num(v) for v in self.start_xy],
+            "end": [num(v) for v in self.end_xy],
+            "path_length": num(self.path_length_m),
+            "valid": self.valid,
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True, kw_only=True)
+class Schedule:
+    """Events of one episode in physics steps: at event e, record sample ``sample[e]`` (or −1),
+    apply control tick ``tick[e]`` (or −1), call ``frame`` callbacks if ``frame[e]``, then step
+    ``nstep[e]`` times."""
+
+    nstep: tuple[int, ...]
+    tick: tuple[int, ...]
+    sample: tuple[int, ...]
+    frame: tuple[bool, ...]
+    time_s: tuple[float, ...]
+
+
+def make_schedule(settings: SimulationSettings, *, frame_hz: float | None = None) -> Schedule:
+    """The event schedule of an episode; ``frame_hz`` adds frame events (for rendering)."""
+    dt = settings.timestep_s
+    total = settings.total_steps
+    ticks = control_ticks(settings.seconds, settings.control_hz)
+    tick_at = {min(total, round(k / settings.control_hz / dt)): k for k in range(ticks)}
+    sample_at = {min(total, round(j / settings.sample_hz / dt)): j for j in range(settings.samples)}
+    frames: set[int] = set()
+    if frame_hz is not None:
+        n_frames = math.floor(settings.seconds * frame_hz + 1e-9) + 1
+        frames = {min(total, round(j / frame_hz / dt)) for j in range(n_frames)}
+    steps = sorted(set(tick_at) | set(sample_at) | frames | {0, total})
+    nstep = [b - a for a, b in zip(steps, steps[1:], strict=False)] + [0]
+    return Schedule(
+        nstep=tuple(nstep),
+        tick=tuple(tick_at.get(s, -1) for s in steps),
+        sample=tuple(sample_at.get(s, -1) for s in steps),
+        frame=tuple(s in frames for s in steps),
+        time_s=tuple(s * dt for s in steps),
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class PreparedRobot:
+    """A compiled robot ready to run: model, its `ModelInfo`, and per tick the controls
+    without steering (``base``, shape (ticks, n)) and the parts steering may scale on the
+    right (``right``) and left (``left``) sides: ctrl = base − (1 − s)·side_part."""
+
+    model: mujoco.MjModel
+    info: ModelInfo
+    base: np.ndarray
+    right: np.ndarray
+    left: np.ndarray
+
+
+def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> PreparedRobot | str:
+    """Compile ``robot`` on ``terrain`` and precompute its controls, or say why it is invalid."""
+    try:
+        body = place(robot.body)
+    except BodyError as exc:  # two modules in one grid cell: they would overlap physically
+        return f"modules overlap: {exc}"
+    problem = body_problem(body, settings.catalogue)
+    if problem is not None:
+        return problem
+    robot.brain.check_matches(body)
+    model, info = build_model(body, terrain, settings.catalogue, physics=settings.physics)
+    n = len(info.actuator_modules)
+    ticks = control_ticks(settings.seconds, settings.control_hz)
+    if n:
+        o = cpg_outputs(robot.brain, seconds=settings.seconds, control_hz=settings.control_hz)
+    else:
+        o = np.zeros((ticks, 0))
+    if not np.all(np.isfinite(o)):
+        return "CPG outputs became NaN/inf (weights too large for RK4 at the control rate)"
+    scaled = o * info.ctrl_gain
+    base = info.ctrl_offset + scaled
+    right = scaled * (info.side > 0)
+    left = scaled * (info.side < 0)
+    return PreparedRobot(model=model, info=info, base=base, right=right, left=left)
+
+
+FrameCallback = Callable[[mujoco.MjModel, mujoco.MjData, float], None]
+
+
+def run_episode(
+    prepared: PreparedRobot,
+    settings: SimulationSettings,
+    *,
+    controls: np.ndarray | None = None,
+    schedule: Schedule | None = None,
+    on_frame: FrameCallback | None = None,
+    data: mujoco.MjData | None = None,
+) -> EvaluationResult:
+    """Simulate one prepared robot for ``settings.seconds`` and score it.
+
+    ``controls`` (shape (ticks, n)) replaces the CPG's controls (then steering is off): e.g.
+    to hold outputs fixed. ``on_frame(model, data, t)`` is called at the schedule's frame
+    events (see `make_schedule(frame_hz=)`): the hook a renderer uses.
+    """
+    model = prepared.model
+    info = prepared.info
+    if data is None:
+        data = mujoco.MjData(model)
+    if schedule is None:
+        schedule = make_schedule(settings)
+    qpos = data.qpos
+    ctrl = data.ctrl
+    a = info.core_qpos_adr
+    traj = np.full((settings.samples, 3), np.nan)
+    base = prepared.base if controls is None else np.asarray(controls, dtype=float)
+    steer = settings.steering and controls is None and bool(np.any(info.side != 0) and np.any(base))
+    right, left = prepared.right, prepared.left
+    tmp = np.empty(base.shape[1])
+    beta = settings.target_angle_rad
+    target_x = TARGET_DISTANCE_M * math.cos(beta) + float(qpos[a])
+    target_y = TARGET_DISTANCE_M * math.sin(beta) + float(qpos[a + 1])
+    pi = math.pi
+    atan2 = math.atan2
+    step = mujoco.mj_step
+    for nstep, tick, sample, frame, t in zip(
+        schedule.nstep,
+        schedule.tick,
+        schedule.sample,
+        schedule.frame,
+        schedule.time_s,
+        strict=True,
+    ):
+        if sample >= 0:
+            traj[sample] = qpos[a : a + 3]
+        if tick >= 0:
+            if steer:
+                px, py = qpos[a], qpos[a + 1]
+                qw, qx, qy, qz = qpos[a + 3], qpos[a + 4], qpos[a + 5], qpos[a + 6]
+                fx = 2.0 * (qx * qy - qw * qz)  # core forward (+y body axis) in world XY
+                fy = 1.0 - 2.0 * (qx * qx + qz * qz)
+                tx, ty = target_x - px, target_y - py
+                theta = atan2(fx * ty - fy * tx, fx * tx + fy * ty)  # > 0: target to the left
+                s = ((pi - abs(theta)) / pi) ** STEERING_EXPONENT
+                np.multiply(left[tick] if theta > 0 else right[tick], 1.0 - s, out=tmp)
+                np.subtract(base[tick], tmp, out=ctrl)
+            else:
+                ctrl[:] = base[tick]
+        if frame and on_frame is not None:
+            on_frame(model, data, t)
+        if nstep:
+            step(model, data, nstep)
+    return _score(data, traj, settings)
+
+
+def _score(data: mujoco.MjData, traj: np.ndarray, settings: SimulationSettings) -> EvaluationResult:
+    bad = [name for name, w in _BAD_WARNINGS if data.warning[w].number > 0]
+    if bad:
+        t = data.warning[_BAD_WARNINGS[0][1]].lastinfo
+        return EvaluationResult.invalid(
+            f"physics blew up (MuJoCo warning {', '.join(bad)}; dof {t})", traj[:, :2].copy()
+        )
+    if not np.all(np.isfinite(traj)):
+        return EvaluationResult.invalid("core position became NaN/inf", traj[:, :2].copy())
+    if np.max(np.abs(traj)) > EXPLODED_M:
+        return EvaluationResult.invalid(
+            f"core left the world (|position| > {EXPLODED_M} m)", traj[:, :2].copy()
+        )
+    xy = traj[:, :2].copy()
+    fitness = directed_locomotion(
+        xy, target_angle_rad=settings.target_angle_rad, cap=settings.fitness_cap
+    )
+    return EvaluationResult(
+        fitness=float(fitness),
+        valid=True,
+        start_xy=(float(xy[0, 0]), float(xy[0, 1])),
+        end_xy=(float(xy[-1, 0]), float(xy[-1, 1])),
+        path_length_m=path_length_m(xy),
+        trajectory_xy=xy,
+    )
+
+
+def evaluate_robot(
+    robot: Robot, terrain: Terrain, settings: SimulationSettings
+) -> EvaluationResult:
+    """Prepare and simulate one robot; bad bodies/physics give an invalid result."""
+    prepared = prepare(robot, terrain, settings)
+    if isinstance(prepared, str):
+        return EvaluationResult.invalid(prepared)
+    return run_episode(prepared, settings)
+
+
+class Evaluator:
+    """Evaluates batches of robots on one terrain with ``threads`` worker threads.
+
+    Results come back in input order and are bit-identical for any number of threads.
+    Use as a context manager (or call `close`) to release the threads.
+    """
+
+    def __init__(
+        self, terrain: Terrain, settings: SimulationSettings | None = None, threads: int = 1
+    ) -> None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise InputError(f"threads must be an integer >= 1, got {threads!r}")
+        self.terrain = terrain
+        self.settings = SimulationSettings() if settings is None else settings
+        self.threads = threads
+        self._pool: ThreadPoolExecutor | None = None
+
+    def _one(self, robot: Robot) -> EvaluationResult:
+        return evaluate_robot(robot, self.terrain, self.settings)
+
+    def evaluate(self, robots: Iterable[Robot]) -> list[EvaluationResult]:
+        """Evaluate ``robots`` (order preserved)."""
+        batch: Sequence[Robot] = list(robots)
+        if self.threads == 1 or len(batch) <= 1:
+            return [self._one(r) for r in batch]
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(
+                max_workers=self.threads, thread_name_prefix="evomorph-sim"
+            )
+        return list(self._pool.map(self._one, batch))
+
+    def close(self) -> None:
+        """Shut the worker threads down."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+    def __enter__(self) -> Evaluator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def robot_from_dict(data: Any, *, rng: np.random.Generator | None = None) -> Robot:
+    """A `Robot` from ``{"body": <body JSON>, "brain": <CpgWeights JSON>}``, or from a bare body
+    JSON when ``rng`` is given (its CPG weights are then drawn with `CpgWeights.random`; a
+    robot file without a brain also takes random weights from ``rng``)."""
+    from evomorph.body.tree import parse_body
+
+    if not isinstance(data, dict):
+        raise InputError(f"a robot must be a JSON object, got {type(data).__name__}")
+    if "body" in data:
+        unknown = set(data) - {"body", "brain"}
+        if unknown:
+            raise InputError(f"unknown robot key(s) {sorted(unknown)}; allowed: body, brain")
+        tree = parse_body(data["body"])
+        brain_data = data.get("brain")
+    else:
+        tree = parse_body(data)
+        brain_data = None
+    if brain_data is None:
+        if rng is None:
+            raise InputError(
+                "no 'brain' given: use {'body': ..., 'brain': ...} or draw random CPG weights "
+                "(--random-brain SEED)"
+            )
+        try:
+            body = place(tree)
+        except BodyError as exc:
+            raise InputError(f"body: {exc}") from None
+        return Robot(tree, CpgWeights.random(body, rng))
+    brain = CpgWeights.from_dict(brain_data)
+    try:
+        body = place(tree)
+    except BodyError as exc:
+        raise InputError(f"body: {exc}") from None
+    brain.check_matches(body)
+    return Robot(tree, brain)
+
+
+def load_robot(path: str, *, rng: np.random.Generator | None = None) -> Robot:
+    """A `Robot` from a JSON file (see `robot_from_dict`); errors name the file."""
+    import json
+    from pathlib import Path
+
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read: {exc.strerror}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{p}: malformed JSON: {exc}") from None
+    try:
+        return robot_from_dict(data, rng=rng)
+    except InputError as exc:
+        raise InputError(f"{p}: {exc}") from None

@@ -1,0 +1,297 @@
+"""MJCF models of robots on a terrain, written directly from the body layout (SPEC.md §3, §6).
+
+One MuJoCo body per rigid group of `evomorph.body.geometry.layout` (the core's group carries
+a free joint; every hinge servo and every linear-actuator rod is a child body joined by a
+hinge or slide joint). Every module box becomes a box geom with its true size and mass, so
+MuJoCo derives the inertia of each group from the real geometry.
+
+* Hinges: limited revolute joints (±range), damping = max torque / max speed (the speed
+  limit), armature; driven by a ``position`` actuator (kp, kv = 0) whose force is limited to
+  ±max torque and whose control is clamped to the joint range.
+* Linear actuators: limited slide joints 0 … stroke along the limb, damping = max force / max
+  speed, armature; a ``position`` actuator with force limited to ±max force.
+* Contacts: robot geoms collide with the terrain only, not with each other (the reference ran
+  Gazebo with a model's default ``self_collide = false``). Friction 1.0 on robot and ground.
+* Plain terrain: an infinite plane at z = 0. Rough terrain: a height field whose heights are
+  the terrain grid (row i ↔ y, column j ↔ x, as MuJoCo stores height fields), surrounded by
+  four large static boxes whose tops are at z = 0 (a plane at z = 0 would cover the field's
+  hollows below 0); they extend ``BORDER_M`` beyond the field on every side.
+* Placement: core at the origin facing +y, the robot's lowest point ``CLEARANCE_M`` above the
+  highest terrain point under its footprint.
+
+Units: metres, kilograms, seconds, radians, newtons.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from evomorph.body.geometry import BodyLayout, layout, overlapping_modules
+from evomorph.body.grid import Body
+from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
+
+if TYPE_CHECKING:
+    from evomorph.sim.terrain import Terrain
+
+#: Gap (m) between the robot's lowest point and the highest terrain point under it at spawn.
+CLEARANCE_M = 0.02
+#: How far (m) the flat border boxes of a rough terrain extend beyond the height field.
+BORDER_M = 100.0
+#: Name of the core's MuJoCo body.
+CORE_BODY = "core"
+
+_RGBA = {
+    "core": "0.95 0.80 0.20 1",
+    "brick": "0.20 0.55 0.85 1",
+    "frame": "0.85 0.35 0.25 1",
+    "servo": "0.85 0.35 0.25 1",
+    "rod": "0.30 0.75 0.35 1",
+    "plate": "0.30 0.75 0.35 1",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class PhysicsOptions:
+    """World and solver settings: time step (s), integrator, friction cone, impratio,
+    friction coefficient (robot and ground), gravity (m/s², along z)."""
+
+    timestep_s: float = 0.005
+    integrator: str = "implicitfast"
+    cone: str = "pyramidal"
+    impratio: float = 10.0
+    friction: float = 1.0
+    gravity_m_s2: float = -9.8
+
+    def __post_init__(self) -> None:
+        if not self.timestep_s > 0:
+            raise ValueError(f"timestep_s must be > 0, got {self.timestep_s!r}")
+        if self.cone not in ("pyramidal", "elliptic"):
+            raise ValueError(f"cone must be 'pyramidal' or 'elliptic', got {self.cone!r}")
+        if self.integrator not in ("Euler", "implicit", "implicitfast", "RK4"):
+            raise ValueError(f"unknown integrator {self.integrator!r}")
+        if not self.impratio > 0:
+            raise ValueError(f"impratio must be > 0, got {self.impratio!r}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelInfo:
+    """What the controller and the evaluator need to know about a compiled robot model.
+
+    Actuators are in oscillator order (the body's actuators in module order). The control
+    of actuator i for CPG output o is ``ctrl_offset[i] + ctrl_gain[i]·o`` (hinge: o rad; LA:
+    (o + 1)/2 · stroke m); MuJoCo clamps it to the actuator's ctrlrange. ``side[i]`` is the
+    sign of the actuator's grid x (+1 right, −1 left, 0 on the midline), used by steering.
+    """
+
+    xml: str
+    layout: BodyLayout
+    core_body_id: int
+    core_qpos_adr: int
+    spawn_z_m: float
+    ctrl_gain: np.ndarray
+    ctrl_offset: np.ndarray
+    side: np.ndarray
+    actuator_modules: tuple[int, ...]
+    actuator_kinds: tuple[str, ...] = field(default=())
+
+
+def body_problem(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> str | None:
+    """Why ``body`` cannot be simulated (modules overlapping physically at rest), or None."""
+    pairs = overlapping_modules(layout(body, catalogue))
+    if not pairs:
+        return None
+    where = {m.index: (m.path or "core") for m in body.modules}
+    text = "; ".join(f"module {i} ({where[i]}) and module {j} ({where[j]})" for i, j in pairs)
+    return f"modules overlap at rest: {text}"
+
+
+def _f(v: float) -> str:
+    return repr(float(v))
+
+
+def _vec(v) -> str:
+    return " ".join(_f(x) for x in v)
+
+
+def _terrain_xml(terrain: Terrain, friction: float) -> tuple[str, str, float, float]:
+    """(asset XML, worldbody XML, z of the field's geom, elevation range) for ``terrain``."""
+    fr = f'friction="{_f(friction)} 0.005 0.0001"'
+    common = f'contype="0" conaffinity="1" condim="3" {fr} rgba="0.55 0.55 0.5 1"'
+    if terrain.kind == "plain":
+        return "", f'<geom name="ground" type="plane" size="0 0 1" {common}/>', 0.0, 0.0
+    heights = np.asarray(terrain.heights_m, dtype=float)
+    ny, nx = heights.shape
+    sp = float(terrain.spacing_m)
+    rx, ry = (nx - 1) * sp / 2.0, (ny - 1) * sp / 2.0
+    lo, hi = float(heights.min()), float(heights.max())
+    elevation = max(hi - lo, 1e-6)
+    base = 0.1
+    asset = (
+        f'<asset><hfield name="terrain" nrow="{ny}" ncol="{nx}" '
+        f'size="{_f(rx)} {_f(ry)} {_f(elevation)} {_f(base)}"/></asset>'
+    )
+    b, t = BORDER_M, 0.5  # border extent beyond the field, half thickness
+    boxes = [
+        # east and west strips span the full width; north and south fill between them
+        ((rx + b / 2, 0.0), (b / 2, ry + b)),
+        ((-rx - b / 2, 0.0), (b / 2, ry + b)),
+        ((0.0, ry + b / 2), (rx, b / 2)),
+        ((0.0, -ry - b / 2), (rx, b / 2)),
+    ]
+    world = [f'<geom name="field" type="hfield" hfield="terrain" pos="0 0 {_f(lo)}" {common}/>']
+    for k, ((cx, cy), (hx, hy)) in enumerate(boxes):
+        world.append(
+            f'<geom name="border{k}" type="box" pos="{_f(cx)} {_f(cy)} {_f(-t)}" '
+            f'size="{_f(hx)} {_f(hy)} {_f(t)}" {common}/>'
+        )
+    return asset, "".join(world), lo, elevation
+
+
+def spawn_height(body_layout: BodyLayout, terrain: Terrain) -> float:
+    """z (m) of the core's centre so that the lowest point is CLEARANCE_M above the highest
+    terrain point under the footprint."""
+    x0, x1, y0, y1 = body_layout.footprint_m()
+    ground = float(terrain.max_height_m(x0, x1, y0, y1))
+    return ground + CLEARANCE_M - body_layout.lowest_z_m
+
+
+def mjcf_xml(
+    body: Body,
+    terrain: Terrain,
+    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
+    *,
+    physics: PhysicsOptions = PhysicsOptions(),
+) -> tuple[str, BodyLayout, float]:
+    """(MJCF text, layout, spawn z of the core) of ``body`` on ``terrain``."""
+    lay = layout(body, catalogue)
+    z0 = spawn_height(lay, terrain)
+    asset, ground, _, _ = _terrain_xml(terrain, physics.friction)
+    hinge, la = catalogue.hinge, catalogue.linear_actuator
+
+    # Group origins in the world: core at (0, 0, z0); each moving group at its joint's anchor.
+    origin: dict[int, np.ndarray] = {0: np.array([0.0, 0.0, z0])}
+    joint_of: dict[int, object] = {}
+    for j in lay.joints:
+        origin[j.child_group] = np.array(j.anchor_m) + np.array([0.0, 0.0, z0])
+        joint_of[j.child_group] = j
+    children: dict[int, list[int]] = {g: [] for g in range(len(lay.group_parent))}
+    for g, p in enumerate(lay.group_parent):
+        if p >= 0:
+            children[p].append(g)
+    boxes_of: dict[int, list] = {g: [] for g in children}
+    for b in lay.boxes:
+        boxes_of[b.group].append(b)
+
+    fr = f'friction="{_f(physics.friction)} 0.005 0.0001"'
+
+    def emit(g: int, parent_origin: np.ndarray) -> str:
+        name = CORE_BODY if g == 0 else f"g{g}"
+        pos = origin[g] - parent_origin
+        parts = [f'<body name="{name}" pos="{_vec(pos)}">']
+        if g == 0:
+            parts.append('<freejoint name="root"/>')
+        else:
+            j = joint_of[g]
+            if j.kind == "hinge":
+                r = hinge.range_rad
+                parts.append(
+                    f'<joint name="j{j.module}" type="hinge" axis="{_vec(j.axis)}" '
+                    f'range="{_f(-r)} {_f(r)}" limited="true" '
+                    f'damping="{_f(hinge.damping_nms_per_rad)}" '
+                    f'armature="{_f(hinge.armature_kg_m2)}"/>'
+                )
+            else:
+                parts.append(
+                    f'<joint name="j{j.module}" type="slide" axis="{_vec(j.axis)}" '
+                    f'range="0 {_f(la.stroke_m)}" limited="true" '
+                    f'damping="{_f(la.damping_ns_per_m)}" armature="{_f(la.armature_kg)}"/>'
+                )
+        for b in boxes_of[g]:
+            c = np.array(b.center_m) + np.array([0.0, 0.0, z0]) - origin[g]
+            parts.append(
+                f'<geom name="m{b.module}_{b.part}" type="box" pos="{_vec(c)}" '
+                f'size="{_vec(b.half_size_m)}" mass="{_f(b.mass_kg)}" '
+                f'contype="1" conaffinity="0" condim="3" {fr} rgba="{_RGBA[b.part]}"/>'
+            )
+        for c in children[g]:
+            parts.append(emit(c, origin[g]))
+        parts.append("</body>")
+        return "".join(parts)
+
+    actuators = []
+    for m in body.actuators:
+        if m.type is ModuleType.HINGE:
+            r = hinge.range_rad
+            t = hinge.max_torque_nm
+            actuators.append(
+                f'<position name="a{m.index}" joint="j{m.index}" kp="{_f(hinge.kp_nm_per_rad)}" '
+                f'ctrlrange="{_f(-r)} {_f(r)}" ctrllimited="true" '
+                f'forcerange="{_f(-t)} {_f(t)}" forcelimited="true"/>'
+            )
+        else:
+            f = la.max_force_n
+            actuators.append(
+                f'<position name="a{m.index}" joint="j{m.index}" kp="{_f(la.kp_n_per_m)}" '
+                f'ctrlrange="0 {_f(la.stroke_m)}" ctrllimited="true" '
+                f'forcerange="{_f(-f)} {_f(f)}" forcelimited="true"/>'
+            )
+    xml = (
+        '<mujoco model="robot"><compiler angle="radian" autolimits="true"/>'
+        f'<option timestep="{_f(physics.timestep_s)}" integrator="{physics.integrator}" '
+        f'cone="{physics.cone}" impratio="{_f(physics.impratio)}" '
+        f'gravity="0 0 {_f(physics.gravity_m_s2)}"/>'
+        '<visual><global offwidth="1280" offheight="720"/></visual>'
+        f"{asset}<worldbody>"
+        '<light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>'
+        f"{ground}{emit(0, np.zeros(3))}</worldbody>"
+        f"<actuator>{''.join(actuators)}</actuator></mujoco>"
+    )
+    return xml, lay, z0
+
+
+def build_model(
+    body: Body,
+    terrain: Terrain,
+    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
+    *,
+    physics: PhysicsOptions = PhysicsOptions(),
+) -> tuple[mujoco.MjModel, ModelInfo]:
+    """Compile ``body`` on ``terrain``: the MuJoCo model (height field data filled in) and its
+    `ModelInfo`. Does not check for overlapping modules (see `body_problem`)."""
+    xml, lay, z0 = mjcf_xml(body, terrain, catalogue, physics=physics)
+    model = mujoco.MjModel.from_xml_string(xml)
+    if terrain.kind != "plain":
+        heights = np.asarray(terrain.heights_m, dtype=float)
+        lo, hi = float(heights.min()), float(heights.max())
+        span = max(hi - lo, 1e-6)
+        model.hfield_data[:] = ((heights - lo) / span).ravel()
+    gains, offsets, side, kinds = [], [], [], []
+    stroke = catalogue.linear_actuator.stroke_m
+    for m in body.actuators:
+        if m.type is ModuleType.HINGE:
+            gains.append(1.0)
+            offsets.append(0.0)
+            kinds.append("hinge")
+        else:
+            gains.append(stroke / 2.0)
+            offsets.append(stroke / 2.0)
+            kinds.append("linear_actuator")
+        side.append(float(np.sign(m.cell[0])))
+    core_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, CORE_BODY)
+    info = ModelInfo(
+        xml=xml,
+        layout=lay,
+        core_body_id=int(core_id),
+        core_qpos_adr=int(model.jnt_qposadr[model.body_jntadr[core_id]]),
+        spawn_z_m=z0,
+        ctrl_gain=np.array(gains, dtype=float),
+        ctrl_offset=np.array(offsets, dtype=float),
+        side=np.array(side, dtype=float),
+        actuator_modules=tuple(m.index for m in body.actuators),
+        actuator_kinds=tuple(kinds),
+    )
+    return model, info
