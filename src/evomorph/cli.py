@@ -355,6 +355,27 @@ def _evolve(args: argparse.Namespace) -> None:
     )
 
 
+def _terrain(args: argparse.Namespace) -> None:
+    from evomorph.sim.terrain import plain_terrain, rough_terrain, save_terrain
+
+    for option, value in (("--size", args.size), ("--roughness", args.roughness)):
+        if not value >= 0:
+            raise InputError(f"{option} must be >= 0, got {value}")
+    if not args.spacing > 0:
+        raise InputError(f"--spacing must be > 0, got {args.spacing}")
+    if args.kind == "plain":
+        terrain = plain_terrain()
+    else:
+        if args.seed is None:
+            raise InputError("--seed is required for --kind rough")
+        if args.size == 0:
+            raise InputError("--size must be > 0 for --kind rough")
+        terrain = rough_terrain(
+            size_m=args.size, roughness=args.roughness, seed=args.seed, spacing_m=args.spacing
+        )
+    print(json.dumps(save_terrain(terrain, args.out)))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="evomorph",
@@ -370,6 +391,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("body", metavar="BODY.json")
     p.add_argument("out", metavar="OUT.png")
     p.set_defaults(func=_draw)
+
+    p = sub.add_parser(
+        "terrain", help="write a terrain (.npz + hill-shade .png); print its statistics as JSON"
+    )
+    p.add_argument("--kind", choices=("plain", "rough"), required=True)
+    p.add_argument("--size", type=float, default=10.0, help="side of the square field (m)")
+    p.add_argument("--roughness", type=float, default=1.0, help="height scale (1.0 = reference)")
+    p.add_argument("--seed", type=int, help="generator seed (required for rough)")
+    p.add_argument("--spacing", type=float, default=0.125, help="grid step (m), <= 0.125")
+    p.add_argument("out", metavar="OUT.npz")
+    p.set_defaults(func=_terrain)
 
     p = sub.add_parser(
         "simulate", help="simulate robots (body or {body, brain} JSON) and print their fitness"

@@ -1,0 +1,1 @@
+"""Simulation: MJCF builder, terrains, the batch evaluator, rendering."""
