@@ -69,4 +69,10 @@ def write_run(run_dir: Path, seed: int, *, body: dict | None = None, **kwargs) -
         "id": int(last["id"].iloc[0]),
     }
     (run_dir / "best.json").write_text(json.dumps(best))
+    individuals = [
+        {"body": body or SNAKE, "brain": best["brain"], "id": int(r.id), "fitness": float(r.fitness)}
+        for r in last.itertuples()
+    ]
+    final = {"generation": int(frame["generation"].max()), "individuals": individuals}
+    (run_dir / "final_population.json").write_text(json.dumps(final))
     return path

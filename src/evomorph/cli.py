@@ -238,7 +238,14 @@ def _add_analysis_parsers(sub) -> None:
     q.add_argument("--runs", required=True, metavar="RUNS.csv")
     conditions(q)
     q = figure("best", "the best morphologies of a condition's runs", _figures_best)
-    q.add_argument("--best", nargs=2, action="append", required=True, metavar=("SEED", "BEST.json"))
+    q.add_argument(
+        "--best",
+        nargs=2,
+        action="append",
+        required=True,
+        metavar=("SEED", "FINAL_POPULATION.json"),
+        help="a run's final population (its fittest is drawn) or a robot JSON with 'fitness'",
+    )
     q.add_argument("--count", type=int, default=10, help="how many of the best runs")
     q.add_argument("--ncols", type=int, default=5)
     _add_catalogue_args(q)

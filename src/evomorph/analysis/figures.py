@@ -194,32 +194,54 @@ def plot_descriptor_boxes(
 
 @dataclass(frozen=True, kw_only=True)
 class BestRun:
-    """One run's best individual: its body, fitness and the run's seed."""
+    """The best individual of one run's last generation: its body, fitness and the run's seed."""
 
     seed: int
     fitness: float
     body: BodyNode
 
 
+def _finite_fitness(value: object, where: str) -> float:
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        raise InputError(f"{where}: 'fitness' must be a number, got {value!r}")
+    return float(value)
+
+
 def load_best(path: str | Path, seed: int) -> BestRun:
-    """A run's ``best.json`` (``{"body": ..., "brain": ..., "fitness": ...}``)."""
+    """The fittest individual of a run's last generation, from its ``final_population.json``
+    (``{"individuals": [{"body", "fitness", "id", ...}]}``; ties: the lower id), or a robot JSON
+    with a ``fitness`` key (``{"body": ..., "brain": ..., "fitness": ...}``)."""
     p = Path(path)
     try:
         data = json.loads(p.read_text())
     except FileNotFoundError:
         raise InputError(f"{p}: no such file") from None
     except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{p}: cannot read best individual: {exc}") from None
-    if not isinstance(data, dict) or "body" not in data:
-        raise InputError(f"{p}: a best individual needs a 'body' key")
+        raise InputError(f"{p}: cannot read: {exc}") from None
+    if isinstance(data, dict) and "individuals" in data:
+        individuals = data["individuals"]
+        if not isinstance(individuals, list) or not individuals:
+            raise InputError(f"{p}: 'individuals' must be a non-empty list")
+        ranked = []
+        for i, ind in enumerate(individuals):
+            where = f"{p}: individuals[{i}]"
+            if not isinstance(ind, dict) or "body" not in ind:
+                raise InputError(f"{where}: an individual needs a 'body' key")
+            fitness = _finite_fitness(ind.get("fitness"), where)
+            key = -fitness if np.isfinite(fitness) else np.inf
+            ranked.append((key, ind.get("id", i), i))
+        _, _, index = min(ranked)
+        chosen, where = individuals[index], f"{p}: individuals[{index}]"
+    elif isinstance(data, dict) and "body" in data:
+        chosen, where = data, str(p)
+    else:
+        raise InputError(f"{p}: neither a final population ('individuals') nor a robot ('body')")
+    fitness = _finite_fitness(chosen.get("fitness"), where)
     try:
-        body = parse_body(data["body"])
+        body = parse_body(chosen["body"])
     except InputError as exc:
-        raise InputError(f"{p}: body: {exc}") from None
-    fitness = data.get("fitness")
-    if not isinstance(fitness, int | float) or isinstance(fitness, bool):
-        raise InputError(f"{p}: 'fitness' must be a number, got {fitness!r}")
-    return BestRun(seed=seed, fitness=float(fitness), body=body)
+        raise InputError(f"{where}: body: {exc}") from None
+    return BestRun(seed=seed, fitness=fitness, body=body)
 
 
 def plot_best_bodies(

@@ -1,0 +1,59 @@
+# The default study: a scaled-down version of the paper that `snakemake -c2` finishes in
+# under 15 minutes on a 2-core machine. Every key is explained in config/README.md; the
+# paper's full study is config/paper.yaml.
+
+# Runs of two conditions are paired by position in this list (the signed-rank test needs
+# at least 6 pairs to reach p < 0.05).
+seeds: [1, 2, 3, 4, 5, 6]
+threads: 1
+
+evolution:
+  population_size: 16
+  offspring_size: 8
+  generations: 10
+  crossover: true
+  initial_mutations: 10
+
+simulation:
+  seconds: 30.0
+  timestep_s: 0.005
+  control_hz: 8.0
+  sample_hz: 5.0
+  target_angle_deg: 60.0
+  steering: true
+  fitness_cap: 50.0
+
+terrains:
+  plain:
+    kind: plain
+  rough:
+    kind: rough
+    size_m: 10.0
+    roughness: 1.0
+    spacing_m: 0.125
+    seed: 1
+
+conditions:
+  plain_nola:
+    terrain: plain
+    modules: [brick, hinge]
+  plain_la:
+    terrain: plain
+    modules: [brick, hinge, linear_actuator]
+  rough_nola:
+    terrain: rough
+    modules: [brick, hinge]
+
+experiments:
+  exp1_linear_actuator:
+    title: "Experiment 1: LA vs. No LA (plain)"
+    conditions: [plain_la, plain_nola]
+    headline: signed_rank
+  exp2_environment:
+    title: "Experiment 2: Plain vs. Rough (no LA)"
+    conditions: [plain_nola, rough_nola]
+    headline: signed_rank
+
+analysis:
+  alpha: 0.05
+  best_per_condition: 6

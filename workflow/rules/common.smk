@@ -1,0 +1,191 @@
+# Helpers shared by the rules: config validation, paths, and per-rule parameters.
+
+import json
+from pathlib import Path
+
+from snakemake.exceptions import WorkflowError
+
+from evomorph.config import study_config_from_dict
+from evomorph.errors import InputError
+
+SCHEMA = "workflow/schemas/config.schema.yaml"
+RESULTS = "results"
+RUN_DIR = "results/runs/{condition}/seed_{seed}"
+RUN_FILES = (
+    "history.parquet",
+    "evaluations.parquet",
+    "final_population.json",
+    "best.json",
+)
+#: The state file of a run (resume after a kill): not an output, so a failed job keeps it.
+STATE_FILE = "state/state.json"
+FIGURE_FORMATS = ("png", "pdf")
+
+
+wildcard_constraints:
+    experiment="[A-Za-z0-9_]+",
+    condition="[A-Za-z0-9_]+",
+    terrain="[A-Za-z0-9_]+",
+    seed="[0-9]+",
+
+
+def load_study(cfg):
+    """Validate the config (filling the schema's defaults into it) and build the typed study;
+    a wrong key, type or value stops the workflow with a message naming the key."""
+    try:
+        validate(cfg, SCHEMA, set_default=True)
+        return study_config_from_dict(cfg)
+    except (WorkflowError, InputError) as exc:
+        # evomorph's own check names the first bad key in one line.
+        try:
+            study_config_from_dict(cfg)
+        except InputError as named:
+            raise WorkflowError(f"invalid config: {named}") from None
+        raise exc
+
+
+def evolve_config_file():
+    """The YAML file that the evolve jobs read (the study file given, else the default)."""
+    given = workflow.config_settings.configfiles
+    overrides = set(workflow.config_settings.config or {})
+    relevant = overrides & {
+        "seeds",
+        "evolution",
+        "simulation",
+        "terrains",
+        "conditions",
+    }
+    if len(given) > 1 or relevant:
+        raise WorkflowError(
+            "evolve jobs read one study file: give exactly one --configfile and put "
+            f"{', '.join(sorted(relevant)) or 'every key'} into it (not --config)"
+        )
+    return str(given[0]) if given else "config/config.yaml"
+
+
+def seeds():
+    return list(STUDY.seeds)
+
+
+def seed_index(seed):
+    return STUDY.seeds.index(int(seed))
+
+
+def run_file(condition, seed, name):
+    return f"{RESULTS}/runs/{condition}/seed_{seed}/{name}"
+
+
+def terrain_npz(name):
+    return f"{RESULTS}/terrains/{name}.npz"
+
+
+def figure_paths(stem):
+    return [f"{RESULTS}/figures/{stem}.{ext}" for ext in FIGURE_FORMATS]
+
+
+def terrain_params(wildcards):
+    t = STUDY.terrains[wildcards.terrain]
+    return {
+        "kind": t.kind,
+        "size": t.size_m,
+        "roughness": t.roughness,
+        "seed": t.seed,
+        "spacing": t.spacing_m,
+    }
+
+
+def evolve_settings(wildcards):
+    """Everything a run's result depends on, as one JSON string: a params rerun trigger that
+    changes only when this run's settings change (not for analysis keys or other conditions).
+    """
+    condition = STUDY.condition(wildcards.condition)
+    terrain = STUDY.terrains[condition.terrain]
+    return json.dumps(
+        {
+            "evolution": config["evolution"],
+            "simulation": config["simulation"],
+            "condition": config["conditions"][condition.name],
+            "terrain": config["terrains"][terrain.name],
+        },
+        sort_keys=True,
+    )
+
+
+def condition_terrain(wildcards):
+    return terrain_npz(STUDY.condition(wildcards.condition).terrain)
+
+
+def run_args(wildcards):
+    """``--run CONDITION SEED INDEX HISTORY`` for every run of the study."""
+    parts = []
+    for condition in STUDY.conditions:
+        for index, seed in enumerate(STUDY.seeds):
+            history = run_file(condition, seed, "history.parquet")
+            parts.append(f"--run {condition} {seed} {index} {history}")
+    return " ".join(parts)
+
+
+def all_histories(wildcards):
+    return [
+        run_file(c, s, "history.parquet") for c in STUDY.conditions for s in STUDY.seeds
+    ]
+
+
+def experiment(wildcards):
+    return STUDY.experiments[wildcards.experiment]
+
+
+def la_experiments():
+    """Experiments with a condition that may place linear actuators."""
+    return [
+        name
+        for name, e in STUDY.experiments.items()
+        if any(STUDY.conditions[c].allows_linear_actuator for c in e.conditions)
+    ]
+
+
+def palette_arg():
+    return " ".join(STUDY.conditions)
+
+
+def la_args(condition_name):
+    """``--la-*`` overrides of a condition's linear actuator ('' for the reference module)."""
+    la = config["conditions"][condition_name].get("linear_actuator", {})
+    flags = {
+        "length_m": "--la-length",
+        "stroke_m": "--la-stroke",
+        "mass_kg": "--la-mass",
+    }
+    flags["force_n"] = "--la-force"
+    return " ".join(f"{flags[k]} {v}" for k, v in sorted(la.items()))
+
+
+def best_args(wildcards):
+    return " ".join(
+        f"--best {s} {run_file(wildcards.condition, s, 'final_population.json')}"
+        for s in STUDY.seeds
+    )
+
+
+def modules_condition():
+    """The first condition that allows a linear actuator (its LA is drawn), else the first."""
+    for name, c in STUDY.conditions.items():
+        if c.allows_linear_actuator:
+            return name
+    return next(iter(STUDY.conditions))
+
+
+def all_outputs():
+    """Every table and figure of the study."""
+    out = [f"{RESULTS}/aggregate/runs.csv", f"{RESULTS}/aggregate/progression.csv"]
+    for name in STUDY.experiments:
+        out += [f"{RESULTS}/tables/{name}.{ext}" for ext in ("csv", "md", "tex")]
+        out += figure_paths(f"fitness_{name}") + figure_paths(f"descriptors_{name}")
+    for name in la_experiments():
+        out += figure_paths(f"la_count_{name}")
+    for name in STUDY.conditions:
+        out += figure_paths(f"best_{name}")
+    out += figure_paths("environments") + figure_paths("modules")
+    out += figure_paths("ea_parameters")
+    out += [f"{RESULTS}/tables/ea_parameters.md", f"{RESULTS}/tables/ea_parameters.tex"]
+    return out

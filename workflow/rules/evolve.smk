@@ -1,0 +1,31 @@
+rule evolve_population:
+    """One evolutionary run (condition, seed): per-generation records, final population and
+    best individual. The state file (params.state) is not an output: Snakemake deletes a
+    failed job's outputs, and a killed run resumes from its state."""
+    input:
+        terrain=condition_terrain,
+    output:
+        history="results/runs/{condition}/seed_{seed}/history.parquet",
+        evaluations="results/runs/{condition}/seed_{seed}/evaluations.parquet",
+        population="results/runs/{condition}/seed_{seed}/final_population.json",
+        best="results/runs/{condition}/seed_{seed}/best.json",
+    log:
+        "logs/evolve_population/{condition}/seed_{seed}.log",
+    benchmark:
+        "benchmarks/evolve_population/{condition}/seed_{seed}.tsv"
+    conda:
+        "../envs/evomorph.yaml"
+    threads: STUDY.threads
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        config=evolve_config_file(),
+        out=lambda w, output: str(Path(output.history).parent),
+        state=lambda w, output: str(Path(output.history).parent / STATE_FILE),
+        settings=evolve_settings,
+    shell:
+        "(if [ -e {params.state:q} ]; then echo resuming from {params.state:q}; fi;"
+        " evomorph evolve --config {params.config:q} --condition {wildcards.condition}"
+        " --seed {wildcards.seed} --out {params.out:q} --threads {threads}"
+        " --terrain {input.terrain:q}) > {log:q} 2>&1"
