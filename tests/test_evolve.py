@@ -1,0 +1,234 @@
+"""`evomorph evolve` end to end on a tiny study: outputs, determinism (twice, 1 vs 2 threads,
+killed with SIGKILL and resumed), refusal of corrupt or foreign state files, replay of the
+best robot with `evomorph simulate`, and no linear actuator where a condition forbids it."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
+from evomorph.cli import main
+from evomorph.evolution import EvolutionSettings, evolve
+
+OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
+MU, LAMBDA, GENERATIONS = 6, 3, 2
+
+
+def write_config(tmp_path: Path, generations: int = GENERATIONS) -> Path:
+    config = {
+        "seeds": [1],
+        "threads": 1,
+        "evolution": {
+            "population_size": MU,
+            "offspring_size": LAMBDA,
+            "generations": generations,
+            "initial_mutations": 10,
+        },
+        "simulation": {"seconds": 2.0},
+        "terrains": {
+            "flat": {"kind": "plain"},
+            "hills": {"kind": "rough", "size_m": 3.0, "seed": 5},
+        },
+        "conditions": {
+            "plain": {"terrain": "flat"},
+            "plain_la": {"terrain": "flat", "modules": ["brick", "hinge", "linear_actuator"]},
+            "rough": {"terrain": "hills"},
+        },
+        "experiments": {"e": {"conditions": ["plain", "plain_la"]}},
+    }
+    path = tmp_path / f"config_{generations}.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def evolve_cli(config: Path, out: Path, *extra: str, condition: str = "plain_la") -> int:
+    args = ["evolve", "--config", str(config), "--condition", condition, "--seed", "1"]
+    return main([*args, "--out", str(out), *extra])
+
+
+def outputs(run: Path) -> dict[str, bytes]:
+    return {name: (run / name).read_bytes() for name in OUTPUTS}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> tuple[Path, Path]:
+    """One uninterrupted run (threads 1) of the tiny config: (config, run directory)."""
+    tmp = tmp_path_factory.mktemp("reference")
+    config = write_config(tmp)
+    assert evolve_cli(config, tmp / "run") == 0
+    return config, tmp / "run"
+
+
+def test_records_have_the_agreed_columns_and_rows(reference):
+    _, run = reference
+    history = pq.read_table(run / "history.parquet").to_pylist()
+    evaluations = pq.read_table(run / "evaluations.parquet").to_pylist()
+    morph = [*DESCRIPTOR_NAMES, *COUNT_NAMES]
+    assert list(history[0]) == ["generation", "id", "parent1", "parent2", "fitness", *morph]
+    assert list(evaluations[0])[:7] == [
+        "id", "generation", "parent1", "parent2", "fitness", "valid", "reason"
+    ]  # fmt: skip
+    assert set(morph) <= set(evaluations[0])
+    assert len(history) == MU * (GENERATIONS + 1)
+    assert len(evaluations) == MU + LAMBDA * GENERATIONS
+    assert [e["id"] for e in evaluations] == list(range(len(evaluations)))
+    gen0 = [h for h in history if h["generation"] == 0]
+    assert [h["id"] for h in gen0] == list(range(MU))
+    assert all(h["parent1"] is None for h in gen0)
+    born = {e["id"]: e for e in evaluations}
+    for g in range(1, GENERATIONS + 1):
+        ids = [h["id"] for h in history if h["generation"] == g]
+        assert len(ids) == len(set(ids)) == MU  # survivors are distinct
+        alive_before = {h["id"] for h in history if h["generation"] == g - 1}
+        offspring = {e["id"] for e in evaluations if e["generation"] == g}
+        assert set(ids) <= alive_before | offspring
+        for e in evaluations:
+            if e["generation"] == g:
+                assert e["parent1"] != e["parent2"]
+                assert {e["parent1"], e["parent2"]} <= alive_before
+    for h in history:
+        assert h["fitness"] == born[h["id"]]["fitness"]  # no re-evaluation
+    for e in evaluations:
+        assert e["valid"] or e["fitness"] == -math.inf
+    final = json.loads((run / "final_population.json").read_text())
+    assert [i["id"] for i in final["individuals"]] == [
+        h["id"] for h in history if h["generation"] == GENERATIONS
+    ]
+    assert {"body_genome", "brain_genome", "body", "brain"} <= set(final["individuals"][0])
+    best_fitness = max(e["fitness"] for e in evaluations)
+    assert final["best"]["fitness"] == best_fitness
+
+
+def test_same_seed_twice_and_with_two_threads_is_bit_identical(reference, tmp_path):
+    config, run = reference
+    assert evolve_cli(config, tmp_path / "again") == 0
+    assert evolve_cli(config, tmp_path / "threads2", "--threads", "2") == 0
+    expected = outputs(run)
+    assert outputs(tmp_path / "again") == expected
+    assert outputs(tmp_path / "threads2") == expected
+    # re-running a finished run changes nothing
+    assert evolve_cli(config, tmp_path / "again") == 0
+    assert outputs(tmp_path / "again") == expected
+
+
+def test_sigkill_at_a_random_moment_then_resume_is_bit_identical(tmp_path):
+    config = write_config(tmp_path, generations=25)
+    assert evolve_cli(config, tmp_path / "whole") == 0
+    out = tmp_path / "killed"
+    command = [sys.executable, "-m", "evomorph.cli", "evolve", "--config", str(config)]
+    command += ["--condition", "plain_la", "--seed", "1", "--out", str(out)]
+    state = out / "state" / "state.json"
+    proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not state.exists():
+            assert proc.poll() is None, proc.stderr.read()
+            assert time.monotonic() < deadline
+            time.sleep(0.002)
+        time.sleep(random.Random(os.getpid()).uniform(0.0, 0.3))
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == -signal.SIGKILL
+    assert not (out / "history.parquet").exists(), "the run ended before it was killed"
+    resumed = subprocess.run(command, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resuming" in resumed.stderr
+    assert outputs(out) == outputs(tmp_path / "whole")
+
+
+def test_corrupt_or_foreign_state_is_refused_naming_the_file(reference, tmp_path, capsys):
+    config, _ = reference
+    run = tmp_path / "run"
+    assert evolve_cli(config, run) == 0
+    state = run / "state" / "state.json"
+    good = state.read_text()
+    capsys.readouterr()
+    # another seed (a foreign run) in the same directory
+    assert main(["evolve", "--config", str(config), "--condition", "plain_la", "--seed", "2",
+                 "--out", str(run)]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert str(state) in err and "another run" in err and "seed" in err
+    # another condition
+    assert evolve_cli(config, run, condition="plain") == 2
+    assert str(state) in capsys.readouterr().err
+    # corrupt (truncated) and foreign-format files
+    for text in (good[: len(good) // 2], '{"format": "something-else"}', "\x00\xff garbage"):
+        state.write_text(text)
+        assert evolve_cli(config, run) == 2
+        err = capsys.readouterr().err
+        assert str(state) in err and "error" in err
+
+
+def test_simulate_replays_the_best_fitness(reference, capsys):
+    _, run = reference
+    recorded = json.loads((run / "final_population.json").read_text())["best"]["fitness"]
+    capsys.readouterr()
+    assert main(["simulate", str(run / "best.json"), "--seconds", "2"]) == 0
+    replay = json.loads(capsys.readouterr().out.splitlines()[0])
+    assert replay["fitness"] == recorded
+
+
+def test_no_linear_actuator_where_the_condition_forbids_it(reference, tmp_path):
+    config, run = reference
+    assert evolve_cli(config, tmp_path / "nola", condition="plain") == 0
+    nola = pq.read_table(tmp_path / "nola" / "evaluations.parquet").column("linear_actuators")
+    assert sum(nola.to_pylist()) == 0
+    la = pq.read_table(run / "evaluations.parquet").column("linear_actuators")
+    assert sum(la.to_pylist()) > 0
+
+
+def test_rough_terrain_from_the_config_or_the_workflows_file_is_the_same_run(tmp_path):
+    from evomorph.sim.terrain import rough_terrain, save_terrain
+
+    config = write_config(tmp_path, generations=1)
+    assert evolve_cli(config, tmp_path / "generated", condition="rough") == 0
+    terrain = tmp_path / "hills.npz"
+    save_terrain(rough_terrain(size_m=3.0, roughness=1.0, seed=5, spacing_m=0.125), terrain)
+    run = tmp_path / "from_file"
+    assert evolve_cli(config, run, "--terrain", str(terrain), condition="rough") == 0
+    assert outputs(run) == outputs(tmp_path / "generated")
+
+
+class _Crash(RuntimeError):
+    pass
+
+
+def test_loop_resumes_exactly_after_a_crash_in_any_generation(tmp_path):
+    """In-process variant with a test-only fitness: crash in generation k, resume, compare."""
+
+    class Outcome:
+        def __init__(self, fitness):
+            self.fitness, self.valid, self.reason = fitness, fitness > 3, "small"
+
+    calls = {"n": 0, "crash_at": None}
+
+    def fitness(batch):
+        calls["n"] += 1
+        if calls["n"] == calls["crash_at"]:
+            raise _Crash
+        return [Outcome(b.count() + 0.01 * sum(w.own)) for b, w in batch]
+
+    settings = EvolutionSettings(population_size=8, offspring_size=4, generations=5, seed=11)
+    evolve(settings, fitness, tmp_path / "whole")
+    for crash_at in (1, 2, 4, 6):
+        calls.update(n=0, crash_at=crash_at)
+        with pytest.raises(_Crash):
+            evolve(settings, fitness, tmp_path / f"crash{crash_at}")
+        calls.update(n=0, crash_at=None)
+        evolve(settings, fitness, tmp_path / f"crash{crash_at}")
+        assert outputs(tmp_path / f"crash{crash_at}") == outputs(tmp_path / "whole")
