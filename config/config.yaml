@@ -8,9 +8,9 @@ seeds: [1, 2, 3, 4, 5, 6]
 threads: 1
 
 evolution:
-  population_size: 16
-  offspring_size: 8
-  generations: 10
+  population_size: 20
+  offspring_size: 10
+  generations: 25
   crossover: true
   initial_mutations: 10
 
