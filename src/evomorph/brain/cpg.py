@@ -85,8 +85,9 @@ class CpgNetwork:
         p_t = self.rk4_propagator(step_s).T
         out = np.empty((ticks + 1, 2 * self.size))
         out[0] = self.initial_state()
-        for k in range(ticks):
-            np.matmul(out[k], p_t, out=out[k + 1])
+        with np.errstate(over="ignore", invalid="ignore"):  # callers check for NaN/inf
+            for k in range(ticks):
+                np.matmul(out[k], p_t, out=out[k + 1])
         return out
 
 

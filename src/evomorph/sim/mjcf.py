@@ -41,6 +41,9 @@ if TYPE_CHECKING:
 CLEARANCE_M = 0.02
 #: How far (m) the flat border boxes of a rough terrain extend beyond the height field.
 BORDER_M = 100.0
+#: Joint-limit softness: time constant 2·(default step) instead of MuJoCo's 0.02 s, so a loaded
+#: limit gives way by about a millimetre rather than several.
+LIMIT_SOLVER = 'solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"'
 #: Name of the core's MuJoCo body.
 CORE_BODY = "core"
 
@@ -200,14 +203,14 @@ def mjcf_xml(
                 r = hinge.range_rad
                 parts.append(
                     f'<joint name="j{j.module}" type="hinge" axis="{_vec(j.axis)}" '
-                    f'range="{_f(-r)} {_f(r)}" limited="true" '
+                    f'range="{_f(-r)} {_f(r)}" limited="true" {LIMIT_SOLVER} '
                     f'damping="{_f(hinge.damping_nms_per_rad)}" '
                     f'armature="{_f(hinge.armature_kg_m2)}"/>'
                 )
             else:
                 parts.append(
                     f'<joint name="j{j.module}" type="slide" axis="{_vec(j.axis)}" '
-                    f'range="0 {_f(la.stroke_m)}" limited="true" '
+                    f'range="0 {_f(la.stroke_m)}" limited="true" {LIMIT_SOLVER} '
                     f'damping="{_f(la.damping_ns_per_m)}" armature="{_f(la.armature_kg)}"/>'
                 )
         for b in boxes_of[g]:

@@ -1,0 +1,241 @@
+"""The evaluator: held outputs, a walking snake, determinism over threads, servo tracking,
+linear actuators (stroke, force override), invalid robots (SPEC.md §3, §4, §6)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import mujoco
+import numpy as np
+import pytest
+
+from evomorph.body.grid import place
+from evomorph.body.modules import DEFAULT_CATALOGUE
+from evomorph.body.tree import parse_body
+from evomorph.brain.weights import CpgWeights
+from evomorph.errors import InputError
+from evomorph.sim.evaluator import (
+    Evaluator,
+    Robot,
+    SimulationSettings,
+    evaluate_robot,
+    make_schedule,
+    prepare,
+    run_episode,
+)
+from evomorph.sim.mjcf import build_model
+from evomorph.sim.random_bodies import random_robot_parts
+from evomorph.sim.terrain import plain_terrain, rough_terrain
+
+PLAIN = plain_terrain()
+
+
+def _chain(n: int, kind: str = "hinge", orientation: int = 0) -> dict:
+    node: dict | None = None
+    for _ in range(n):
+        new: dict = {"type": kind, "orientation": orientation}
+        if node is not None:
+            new["children"] = {"front": node}
+        node = new
+    return {"type": "core", "children": {"front": node}}
+
+
+SNAKE = parse_body(_chain(8))
+LEG = {"type": "brick", "orientation": 90, "children": {"right": {"type": "linear_actuator"}}}
+#: four bricks rolled by 90° around the core, each with a linear actuator pointing down
+LA_LEGGED = parse_body(
+    {"type": "core", "children": {s: LEG for s in ("front", "right", "back", "left")}}
+)
+
+
+def _robot(tree, seed: int = 0) -> Robot:
+    return Robot(tree, CpgWeights.random(place(tree), np.random.default_rng(seed)))
+
+
+def _ticks_time(settings: SimulationSettings) -> np.ndarray:
+    return (np.arange(round(settings.seconds * settings.control_hz)) + 1) / settings.control_hz
+
+
+def test_settings_validation() -> None:
+    for bad in (
+        {"seconds": -1.0},
+        {"timestep_s": 0.0},
+        {"seconds": math.nan},
+        {"cone": "round"},
+        {"timestep_s": 0.5},
+    ):
+        with pytest.raises(InputError):
+            SimulationSettings(**bad)
+    s = SimulationSettings()
+    assert s.samples == 151 and s.total_steps == 6000
+    sched = make_schedule(s)
+    assert sum(sched.nstep) == 6000
+    assert sum(t >= 0 for t in sched.tick) == 240 and sum(k >= 0 for k in sched.sample) == 151
+
+
+def test_outputs_held_at_zero_stay_put_with_zero_fitness() -> None:
+    settings = SimulationSettings()
+    tree = parse_body(
+        _chain(3)
+        | {
+            "children": {
+                "front": _chain(3)["children"]["front"],
+                "right": LEG,
+                "left": {"type": "hinge"},
+            }
+        }
+    )
+    prepared = prepare(_robot(tree), PLAIN, settings)
+    n = prepared.base.shape[1]
+    zero = np.tile(prepared.info.ctrl_offset, (240, 1))  # o = 0: hinges at 0, LA mid-stroke
+    assert n == 5
+    result = run_episode(prepared, settings, controls=zero)
+    settled = result.trajectory_xy[10]  # t = 2 s
+    drift = np.hypot(*(result.trajectory_xy[-1] - settled))
+    assert result.valid and drift < 0.01
+    assert result.fitness == 0.0
+
+
+def test_travelling_wave_snake_moves() -> None:
+    settings = SimulationSettings()
+    prepared = prepare(_robot(SNAKE), PLAIN, settings)
+    t = _ticks_time(settings)[:, None]
+    wave = 0.7 * np.sin(2 * np.pi * 1.0 * t - 0.8 * np.arange(8)[None, :])
+    result = run_episode(prepared, settings, controls=wave)
+    assert result.valid
+    assert np.hypot(*np.subtract(result.end_xy, result.start_xy)) > 0.3  # measured ≈ 1.5 m
+
+
+def test_results_identical_on_one_and_two_threads() -> None:
+    rng = np.random.default_rng(11)
+    robots = [Robot(*random_robot_parts(rng, modules=8)) for _ in range(4)]
+    robots.insert(2, _robot(SNAKE))
+    settings = SimulationSettings(seconds=5.0)
+    with Evaluator(PLAIN, settings, threads=1) as one, Evaluator(PLAIN, settings, threads=2) as two:
+        a, b = one.evaluate(robots), two.evaluate(robots)
+    for x, y in zip(a, b, strict=True):
+        assert x.valid and y.valid
+        np.testing.assert_array_equal(x.trajectory_xy, y.trajectory_xy)
+        assert x.fitness == y.fitness
+    assert a[0].trajectory_xy.shape == (26, 2)
+
+
+def test_hinge_in_the_air_tracks_a_1hz_target() -> None:
+    """A servo with a brick, core fixed 0.5 m up, 8 Hz-held 0.5 rad sine at 1 Hz: RMS error
+    vs the held target ≈ 0.118 rad (bound 0.14), vs the continuous sine ≈ 0.218 (bound 0.25)."""
+    tree = parse_body(
+        {
+            "type": "core",
+            "children": {"front": {"type": "hinge", "children": {"front": {"type": "brick"}}}},
+        }
+    )
+    _, info = build_model(place(tree), PLAIN)
+    xml = info.xml.replace('<freejoint name="root"/>', "")
+    xml = re.sub(r'<body name="core" pos="[^"]*"', '<body name="core" pos="0 0 0.5"', xml)
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    held, cont, peak = [], [], 0.0
+    for k in range(80):  # 10 s
+        data.ctrl[0] = 0.5 * math.sin(2 * math.pi * k / 8)
+        for _ in range(25):
+            mujoco.mj_step(model, data)
+            if data.time > 2.0:
+                held.append(data.qpos[0] - data.ctrl[0])
+                cont.append(data.qpos[0] - 0.5 * math.sin(2 * math.pi * data.time))
+                peak = max(peak, abs(data.qpos[0]))
+    assert math.sqrt(np.mean(np.square(held))) < 0.14
+    assert math.sqrt(np.mean(np.square(cont))) < 0.25
+    assert 0.45 < peak < 0.55
+
+
+def _la_gait(prepared, settings) -> np.ndarray:
+    t = _ticks_time(settings)[:, None]
+    phases = np.array([0.0, 0.0, 0.5, 0.5]) * np.pi
+    o = np.sin(2 * np.pi * 2.0 * t - phases[None, :])
+    return prepared.info.ctrl_offset + prepared.info.ctrl_gain * o
+
+
+@pytest.mark.parametrize("force", [DEFAULT_CATALOGUE.linear_actuator.max_force_n, 2.0])
+def test_linear_actuator_stroke_and_force_override(force: float) -> None:
+    catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=force)
+    settings = SimulationSettings(catalogue=catalogue, steering=False)
+    prepared = prepare(_robot(LA_LEGGED), PLAIN, settings)
+    model = prepared.model
+    np.testing.assert_allclose(model.actuator_forcerange, [[-force, force]] * 4)
+    slides: list[np.ndarray] = []
+    result = run_episode(
+        prepared,
+        settings,
+        controls=_la_gait(prepared, settings),
+        schedule=make_schedule(settings, frame_hz=50.0),
+        on_frame=lambda m, d, t: slides.append(d.qpos[7:].copy()),
+    )
+    q = np.array(slides)
+    stroke = catalogue.linear_actuator.stroke_m
+    assert result.valid
+    assert q.min() > -0.003 and q.max() < stroke + 0.003  # soft limits: measured ≤ 2.7 mm
+    moved = np.hypot(*np.subtract(result.end_xy, result.start_xy))
+    if force == 2.0:
+        assert q.max() - q.min() > 0.9 * stroke and moved > 0.1  # measured ≈ 0.27 m
+    else:
+        assert moved < 0.01  # the reference 0.177 N cannot lift the robot
+
+
+def test_invalid_robots_do_not_stop_the_batch() -> None:
+    overlapping = parse_body(
+        {
+            "type": "core",
+            "children": {
+                "back": {
+                    "type": "brick",
+                    "children": {
+                        "right": {"type": "brick", "children": {"right": {"type": "brick"}}}
+                    },
+                }
+            },
+        }
+    )
+    huge = Robot(
+        SNAKE,
+        CpgWeights(
+            own=(1e6,) * 8,
+            coupling=CpgWeights.random(place(SNAKE), np.random.default_rng(0)).coupling,
+        ),
+    )
+    robots = [_robot(SNAKE), Robot(overlapping, CpgWeights(own=())), huge, _robot(SNAKE, 1)]
+    settings = SimulationSettings(seconds=3.0)
+    with Evaluator(PLAIN, settings, threads=2) as ev:
+        results = ev.evaluate(robots)
+    assert [r.valid for r in results] == [True, False, False, True]
+    assert "overlap" in results[1].reason and results[1].fitness == -math.inf
+    assert "NaN" in results[2].reason and results[2].fitness == -math.inf
+
+
+def test_physics_blow_up_is_invalid() -> None:
+    """MuJoCo resets silently after BADQACC: the warning, not only NaN, marks it invalid."""
+    settings = SimulationSettings(seconds=3.0)
+    prepared = prepare(_robot(SNAKE), PLAIN, settings)
+    prepared.model.actuator_gainprm[:, 0] = 1e12  # absurd servo gain, unlimited force
+    prepared.model.actuator_biasprm[:, 1] = -1e12
+    prepared.model.actuator_forcelimited[:] = 0
+    prepared.model.dof_damping[:] = 0
+    prepared.model.dof_armature[:] = 0
+    t = _ticks_time(settings)[:, None]
+    result = run_episode(
+        prepared, settings, controls=0.7 * np.sign(np.sin(2 * np.pi * t)) * np.ones(8)
+    )
+    assert not result.valid and result.fitness == -math.inf
+    assert "blew up" in result.reason or "NaN" in result.reason
+
+
+def test_rough_terrain_evaluation_runs() -> None:
+    terrain = rough_terrain(size_m=4.0, seed=3)
+    result = evaluate_robot(_robot(SNAKE), terrain, SimulationSettings(seconds=3.0))
+    assert result.valid and result.trajectory_xy.shape == (16, 2)
+    assert result.start_xy == pytest.approx((0.0, 0.0), abs=1e-12)
+
+
+def test_brain_that_does_not_fit_is_an_input_error() -> None:
+    with pytest.raises(InputError):
+        evaluate_robot(Robot(SNAKE, CpgWeights(own=(1.0,))), PLAIN, SimulationSettings(seconds=1.0))

@@ -1,0 +1,180 @@
+"""The MJCF builder: sizes, masses, joints, actuators, friction, placement, terrains."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from evomorph.body.geometry import layout
+from evomorph.body.grid import place
+from evomorph.body.modules import DEFAULT_CATALOGUE
+from evomorph.body.tree import parse_body
+from evomorph.sim.mjcf import CLEARANCE_M, PhysicsOptions, body_problem, build_model
+from evomorph.sim.terrain import plain_terrain, rough_terrain
+
+MIXED = {
+    "type": "core",
+    "children": {
+        "front": {"type": "hinge", "children": {"front": {"type": "brick"}}},
+        "right": {"type": "linear_actuator", "children": {"front": {"type": "brick"}}},
+        "left": {"type": "hinge", "orientation": 90, "children": {"front": {"type": "hinge"}}},
+    },
+}
+#: back brick → its right → its right again lands next to the core: the grid cells differ but
+#: the 4.1 cm brick intrudes into the 8.9 cm core.
+OVERLAPPING = {
+    "type": "core",
+    "children": {
+        "back": {
+            "type": "brick",
+            "children": {"right": {"type": "brick", "children": {"right": {"type": "brick"}}}},
+        }
+    },
+}
+
+
+def _compile(tree=MIXED, terrain=None, catalogue=DEFAULT_CATALOGUE, **physics):
+    body = place(parse_body(tree))
+    model, info = build_model(
+        body, terrain or plain_terrain(), catalogue, physics=PhysicsOptions(**physics)
+    )
+    return body, model, info
+
+
+def test_masses_and_sizes_reach_the_model() -> None:
+    body, model, info = _compile()
+    total = sum(DEFAULT_CATALOGUE.mass_kg(m.type) for m in body.modules)
+    assert model.body_mass[1:].sum() == pytest.approx(total, rel=1e-9)
+    lay = layout(body)
+    for box in lay.boxes:
+        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"m{box.module}_{box.part}")
+        assert gid >= 0
+        np.testing.assert_allclose(model.geom_size[gid], box.half_size_m, rtol=1e-12)
+        # geom mass = density x volume
+        body_id = model.geom_bodyid[gid]
+        assert model.body_mass[body_id] >= box.mass_kg - 1e-12
+    # core body: core box + the parent-side frames of its hinge and LA children
+    hinge, la = DEFAULT_CATALOGUE.hinge, DEFAULT_CATALOGUE.linear_actuator
+    core_mass = DEFAULT_CATALOGUE.core.box.mass_kg + 2 * hinge.frame.mass_kg + la.frame.mass_kg
+    assert model.body_mass[info.core_body_id] == pytest.approx(core_mass)
+    assert model.nbody == 1 + len(lay.group_parent)  # world + one body per rigid group
+
+
+def test_joints_actuators_friction_and_options() -> None:
+    body, model, info = _compile()
+    hinge, la = DEFAULT_CATALOGUE.hinge, DEFAULT_CATALOGUE.linear_actuator
+    assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+    assert model.body_jntadr[info.core_body_id] == 0
+    assert model.nu == len(body.actuators) == 4
+    for a, m in enumerate(body.actuators):
+        j = model.actuator_trnid[a, 0]
+        assert model.jnt_limited[j]
+        assert model.actuator_forcelimited[a] and model.actuator_ctrllimited[a]
+        assert model.actuator_biasprm[a, 2] == 0.0  # kv = 0
+        dof = model.jnt_dofadr[j]
+        if m.type == "hinge":
+            assert model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
+            np.testing.assert_allclose(model.jnt_range[j], [-0.785, 0.785])
+            np.testing.assert_allclose(model.actuator_forcerange[a], [-0.17658, 0.17658])
+            np.testing.assert_allclose(model.actuator_ctrlrange[a], [-0.785, 0.785])
+            assert model.actuator_gainprm[a, 0] == hinge.kp_nm_per_rad == 3.0
+            assert model.dof_damping[dof] == pytest.approx(0.17658 / 5.236)
+            assert model.dof_armature[dof] == pytest.approx(2e-4)
+            np.testing.assert_allclose(model.jnt_axis[j], np.abs(m.right) * np.sign(m.right))
+        else:
+            assert model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE
+            np.testing.assert_allclose(model.jnt_range[j], [0.0, la.stroke_m])
+            np.testing.assert_allclose(model.actuator_forcerange[a], [-0.17658, 0.17658])
+            np.testing.assert_allclose(model.actuator_ctrlrange[a], [0.0, 0.035])
+            assert model.actuator_gainprm[a, 0] == la.kp_n_per_m
+            np.testing.assert_allclose(model.jnt_axis[j], m.forward)
+    np.testing.assert_allclose(model.geom_friction[:, 0], 1.0)
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert model.opt.timestep == 0.005
+    np.testing.assert_allclose(model.opt.gravity, [0, 0, -9.8])
+    np.testing.assert_array_equal(info.side, [0, 1, -1, -1])  # front, right, left, left
+    np.testing.assert_allclose(info.ctrl_gain, [1, la.stroke_m / 2, 1, 1])
+
+
+def test_linear_actuator_override_reaches_the_model() -> None:
+    catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=2.0, stroke_m=0.1)
+    _, model, info = _compile(catalogue=catalogue)
+    a = info.actuator_kinds.index("linear_actuator")
+    np.testing.assert_allclose(model.actuator_forcerange[a], [-2.0, 2.0])
+    np.testing.assert_allclose(model.jnt_range[model.actuator_trnid[a, 0]], [0.0, 0.1])
+
+
+def test_spawn_two_centimetres_above_plain_ground() -> None:
+    _, model, info = _compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    robot = model.geom_bodyid > 0
+    lowest = np.min(
+        [
+            data.geom_xpos[g, 2] - np.abs(data.geom_xmat[g].reshape(3, 3)) @ model.geom_size[g]
+            for g in np.flatnonzero(robot)
+        ],
+        axis=0,
+    )[2]
+    assert lowest == pytest.approx(CLEARANCE_M, abs=1e-9)
+    np.testing.assert_allclose(data.qpos[:3], [0, 0, info.spawn_z_m])
+    np.testing.assert_allclose(data.qpos[3:7], [1, 0, 0, 0])  # facing +y as built
+
+
+def test_rough_terrain_height_field_and_border() -> None:
+    terrain = rough_terrain(size_m=4.0, seed=5)
+    _, model, info = _compile(terrain=terrain)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert model.nhfield == 1
+    h = terrain.heights_m
+    x0, x1, y0, y1 = info.layout.footprint_m()
+    assert info.spawn_z_m + info.layout.lowest_z_m == pytest.approx(
+        terrain.max_height_m(x0, x1, y0, y1) + CLEARANCE_M
+    )
+    field = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "field")
+    geomgroup = None
+    rng = np.random.default_rng(0)
+    for _ in range(20):  # vertices of the grid: ray hits the stored height
+        i, j = rng.integers(1, h.shape[0] - 1), rng.integers(1, h.shape[1] - 1)
+        x = terrain.origin_x_m + j * terrain.spacing_m
+        y = terrain.origin_y_m + i * terrain.spacing_m
+        geomid = np.array([-1], dtype=np.int32)
+        dist = mujoco.mj_ray(
+            model, data, np.array([x, y, 1.0]), np.array([0, 0, -1.0]), geomgroup, 1, 1, geomid
+        )
+        assert geomid[0] == field
+        assert 1.0 - dist == pytest.approx(h[i, j], abs=1e-5)
+    # outside the field: flat boxes with tops at z = 0, and nothing above a hollow
+    for x, y in ((2.5, 0.0), (-30.0, 7.0), (0.3, -2.2), (1.0, 40.0)):
+        geomid = np.array([-1], dtype=np.int32)
+        dist = mujoco.mj_ray(
+            model, data, np.array([x, y, 1.0]), np.array([0, 0, -1.0]), None, 1, 1, geomid
+        )
+        assert model.geom(geomid[0]).name.startswith("border")
+        assert 1.0 - dist == pytest.approx(0.0, abs=1e-9)
+    lowest = np.unravel_index(np.argmin(h), h.shape)
+    assert h[lowest] < 0  # the field has hollows and they stay open
+    x = terrain.origin_x_m + lowest[1] * terrain.spacing_m
+    y = terrain.origin_y_m + lowest[0] * terrain.spacing_m
+    dist = mujoco.mj_ray(
+        model, data, np.array([x, y, 1.0]), np.array([0, 0, -1.0]), None, 1, 1, geomid
+    )
+    assert 1.0 - dist == pytest.approx(h[lowest], abs=1e-5)
+
+
+def test_overlapping_body_is_reported() -> None:
+    body = place(parse_body(OVERLAPPING))
+    reason = body_problem(body)
+    assert reason is not None and "overlap" in reason and "module 0 (core)" in reason
+    assert body_problem(place(parse_body(MIXED))) is None
+
+
+@pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
+def test_cone_option(cone: str) -> None:
+    _, model, _ = _compile(cone=cone, impratio=10.0)
+    expected = (
+        mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
+    )
+    assert model.opt.cone == expected and model.opt.impratio == 10.0
