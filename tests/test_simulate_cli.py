@@ -1,0 +1,123 @@
+"""`evomorph simulate`: JSON lines out, exit status 2 with a clear message for bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from evomorph.body.grid import place
+from evomorph.body.tree import parse_body
+from evomorph.brain.weights import CpgWeights
+from evomorph.cli import main
+from evomorph.sim.terrain import rough_terrain, save_terrain
+
+BODY = {
+    "type": "core",
+    "children": {
+        "front": {"type": "hinge", "children": {"front": {"type": "brick"}}},
+        "left": {"type": "linear_actuator"},
+    },
+}
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> dict[str, str]:
+    body_path = tmp_path / "body.json"
+    body_path.write_text(json.dumps(BODY))
+    brain = CpgWeights.random(place(parse_body(BODY)), np.random.default_rng(1))
+    robot_path = tmp_path / "robot.json"
+    robot_path.write_text(json.dumps({"body": BODY, "brain": brain.to_dict()}))
+    bad_json = tmp_path / "bad.json"
+    bad_json.write_text("{not json")
+    wrong = tmp_path / "wrong.json"
+    wrong.write_text(json.dumps({"body": BODY, "brain": {"own": [1.0]}}))
+    return {
+        "body": str(body_path),
+        "robot": str(robot_path),
+        "bad": str(bad_json),
+        "wrong": str(wrong),
+        "dir": str(tmp_path),
+    }
+
+
+def _run(argv, capsys) -> tuple[int, list[dict], str]:
+    code = main(["simulate", *argv])
+    out, err = capsys.readouterr()
+    return code, [json.loads(line) for line in out.splitlines() if line.strip()], err
+
+
+def test_simulate_prints_one_line_per_robot_and_a_summary(files, capsys) -> None:
+    code, lines, _ = _run(
+        [files["robot"], files["body"], "--random-brain", "3", "--seconds", "2", "--threads", "2"],
+        capsys,
+    )
+    assert code == 0 and len(lines) == 3
+    for line in lines[:2]:
+        assert {"fitness", "start", "end", "path_length", "valid", "reason"} <= set(line)
+        assert line["valid"] is True and line["start"] == pytest.approx([0.0, 0.0], abs=1e-12)
+    assert lines[2]["evaluations"] == 2 and lines[2]["evaluations_per_s"] > 0
+    assert set(lines[2]) == {"evaluations", "wall_s", "evaluations_per_s"}
+
+
+def test_random_brain_is_seeded(files, capsys) -> None:
+    args = [files["body"], "--random-brain", "7", "--seconds", "1"]
+    _, a, _ = _run(args, capsys)
+    _, b, _ = _run(args, capsys)
+    assert a[0] == b[0]
+
+
+def test_rough_terrain_file(files, capsys) -> None:
+    path = Path(files["dir"]) / "hills.npz"
+    save_terrain(rough_terrain(size_m=3.0, seed=2), path)
+    code, lines, _ = _run([files["robot"], "--terrain", str(path), "--seconds", "1"], capsys)
+    assert code == 0 and lines[0]["valid"]
+
+
+def test_overlapping_body_is_reported_invalid(files, capsys) -> None:
+    path = Path(files["dir"]) / "overlap.json"
+    right = {"type": "brick", "children": {"right": {"type": "brick"}}}
+    path.write_text(
+        json.dumps(
+            {"type": "core", "children": {"back": {"type": "brick", "children": {"right": right}}}}
+        )
+    )
+    code, lines, _ = _run([str(path), "--random-brain", "0", "--seconds", "1"], capsys)
+    assert code == 0
+    assert lines[0]["valid"] is False and "overlap" in lines[0]["reason"]
+    assert lines[0]["fitness"] is None  # −inf is not JSON
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["missing.json"], "cannot read"),
+        (["@bad"], "malformed JSON"),
+        (["@wrong"], "own weights"),
+        (["@body"], "--random-brain"),
+        (["@robot", "--seconds", "-1"], "seconds"),
+        (["@robot", "--timestep", "0"], "timestep"),
+        (["@robot", "--terrain", "hills"], "unknown terrain"),
+        (["@robot", "--threads", "0"], "threads"),
+    ],
+)
+def test_bad_input_exits_with_status_2(files, capsys, extra, message) -> None:
+    argv = [files[a[1:]] if a.startswith("@") else a for a in extra]
+    code = main(["simulate", *argv])
+    _, err = capsys.readouterr()
+    assert code == 2
+    assert message in err and err.startswith("evomorph simulate: error:")
+
+
+def test_console_script_exit_status(files) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "evomorph.cli", "simulate", files["bad"]],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2 and "malformed JSON" in proc.stderr
