@@ -1,0 +1,109 @@
+# The paper's full study (Oud & van der Pool 2022): 20 runs per condition, mu 100, lambda 50,
+# 300 generations, 30 s evaluations; plus Experiment 3, which the paper could not run (the
+# linear actuator on rough terrain). Every key is explained in config/README.md.
+#
+#   snakemake --workflow-profile profiles/slurm --configfile config/paper.yaml
+#
+# This file replaces config/config.yaml (it is not merged into it), so it sets every key.
+
+seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
+threads: 1 # the SLURM profile sets 4 threads per evolution job
+
+evolution:
+  population_size: 100
+  offspring_size: 50
+  generations: 300
+  crossover: true
+  initial_mutations: 10
+
+simulation:
+  seconds: 30.0
+  timestep_s: 0.005
+  control_hz: 8.0
+  sample_hz: 5.0
+  target_angle_deg: 60.0 # beta0 = pi/3 from east: 30 degrees east of the initial heading
+  steering: true
+  fitness_cap: 50.0
+
+terrains:
+  plain:
+    kind: plain
+  rough:
+    kind: rough
+    size_m: 10.0
+    roughness: 1.0
+    spacing_m: 0.125
+    seed: 1
+  # A roughness sweep (the paper's future work): add terrains and conditions, e.g.
+  # rough_05:
+  #   kind: rough
+  #   roughness: 0.5
+  #   seed: 1
+  # rough_20:
+  #   kind: rough
+  #   roughness: 2.0
+  #   seed: 1
+
+conditions:
+  plain_nola:
+    terrain: plain
+    modules: [brick, hinge]
+  plain_la:
+    terrain: plain
+    modules: [brick, hinge, linear_actuator]
+  rough_nola:
+    terrain: rough
+    modules: [brick, hinge]
+  rough_la:
+    terrain: rough
+    modules: [brick, hinge, linear_actuator]
+  # A stronger linear actuator: the reference force (0.17658 N) cannot lift its own rod and
+  # a brick (SPEC.md §3); e.g. 2 N:
+  # plain_la_strong:
+  #   terrain: plain
+  #   modules: [brick, hinge, linear_actuator]
+  #   linear_actuator:
+  #     force_n: 2.0
+  # The 10 cm linear actuator of the paper's future work (stroke 0.10 m, 0.0717 kg; the
+  # module 10 cm long):
+  # plain_la_10cm:
+  #   terrain: plain
+  #   modules: [brick, hinge, linear_actuator]
+  #   linear_actuator:
+  #     length_m: 0.10
+  #     stroke_m: 0.10
+  #     mass_kg: 0.0717
+  # Roughness sweep conditions, one per terrain above:
+  # rough_05_nola:
+  #   terrain: rough_05
+  #   modules: [brick, hinge]
+  # rough_20_nola:
+  #   terrain: rough_20
+  #   modules: [brick, hinge]
+
+experiments:
+  exp1_linear_actuator:
+    title: "Experiment 1: LA vs. No LA (plain)"
+    conditions: [plain_la, plain_nola]
+    headline: signed_rank
+  exp2_environment:
+    title: "Experiment 2: Plain vs. Rough (no LA)"
+    conditions: [plain_nola, rough_nola]
+    headline: signed_rank
+  exp3_la_rough:
+    title: "Experiment 3: Plain vs. Rough (with LA)"
+    conditions: [plain_la, rough_la]
+    headline: signed_rank
+  # exp4_strong_la:
+  #   title: "Strong LA vs. No LA (plain)"
+  #   conditions: [plain_la_strong, plain_nola]
+  # exp5_10cm_la:
+  #   title: "10 cm LA vs. No LA (plain)"
+  #   conditions: [plain_la_10cm, plain_nola]
+  # exp6_roughness:
+  #   title: "Roughness 0.5 vs. 2.0"
+  #   conditions: [rough_05_nola, rough_20_nola]
+
+analysis:
+  alpha: 0.05
+  best_per_condition: 10
