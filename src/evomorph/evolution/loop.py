@@ -158,6 +158,12 @@ class EvolutionResult:
     generations: list[GenerationStats] = field(default_factory=list)
 
 
+def _hms(seconds: float) -> str:
+    """h:mm:ss (hours not wrapped at 24)."""
+    total = round(seconds)
+    return f"{total // 3600}:{total % 3600 // 60:02d}:{total % 60:02d}"
+
+
 class _Run:
     def __init__(
         self,
@@ -389,7 +395,7 @@ class _Run:
             100.0 * (stats.wall_s - stats.evaluate_s) / stats.evaluate_s
             if stats.evaluate_s > 0
             else 0.0,
-            time.strftime("%H:%M:%S", time.gmtime(eta)),
+            _hms(eta),
         )
 
     def _stats(self, generation: int, n: int, wall: float, evaluate: float) -> GenerationStats:
