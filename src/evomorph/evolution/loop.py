@@ -464,5 +464,8 @@ def evolve(
     settings); a state file of a run with another identity is refused.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        (out / "state").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out}: cannot create the run directory: {exc.strerror}") from None
     return _Run(settings, evaluate, out, identity or {}).run()
