@@ -91,11 +91,15 @@ def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataF
     columns_p = [*RUN_KEYS, *progressions[0].columns.drop(list(RUN_KEYS))]
     progression = pd.concat(progressions, ignore_index=True)[columns_p]
     run_table = pd.DataFrame(runs)[columns_p]
-    for frame in (progression, run_table):
-        frame["condition"] = pd.Categorical(frame["condition"], categories=order)
-        frame.sort_values(["condition", "seed_index", "generation"], inplace=True, kind="stable")
-        frame["condition"] = frame["condition"].astype(str)
-        frame.reset_index(drop=True, inplace=True)
-        for name in ("generation", "population", "invalid", "seed", "seed_index"):
-            frame[name] = frame[name].astype(int)
-    return run_table, progression
+    return _ordered(run_table, order), _ordered(progression, order)
+
+
+def _ordered(frame: pd.DataFrame, order: list[str]) -> pd.DataFrame:
+    """Rows by condition (in ``order``), seed index, generation; integer columns as int."""
+    frame = frame.copy()
+    frame["condition"] = pd.Categorical(frame["condition"], categories=order)
+    frame = frame.sort_values(["condition", "seed_index", "generation"], kind="stable")
+    frame["condition"] = frame["condition"].astype(str)
+    for name in ("generation", "population", "invalid", "seed", "seed_index"):
+        frame[name] = frame[name].astype(int)
+    return frame.reset_index(drop=True)

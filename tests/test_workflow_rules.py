@@ -1,0 +1,317 @@
+"""One test per Snakemake rule: the rule alone, on small inputs, in a temporary copy of the
+workflow, its outputs checked by value. Plus: a bad config stops with the key named, and the
+tiny study runs end to end, is then up to date, and gives a report."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from matplotlib.image import imread
+from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).parent))
+from synthetic_runs import write_run  # noqa: E402
+
+from evomorph.analysis.aggregate import RunSource, aggregate_runs  # noqa: E402
+from evomorph.analysis.io import write_csv_atomic  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ROOT / "tests" / "data" / "tiny_config.yaml"
+CONDITIONS = ("plain_la", "plain_nola", "rough_nola")  # the tiny config's, in config order
+SEEDS = (1, 2)
+RUN_FILES = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
+
+pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="needs snakemake")
+
+
+def _copy_workflow(dest: Path) -> Path:
+    dest.mkdir(parents=True)
+    for name in ("Snakefile", "workflow", "report", "profiles", "config"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, symlinks=False)
+        else:
+            shutil.copy2(src, dest / name)
+    (dest / "tests" / "data").mkdir(parents=True)
+    shutil.copy2(TINY, dest / "tests" / "data" / TINY.name)
+    return dest
+
+
+def _snakemake(
+    project: Path, *args: str, configfile: Path | str = TINY, check: bool = True
+) -> subprocess.CompletedProcess:
+    cmd = ["snakemake", *args, "--cores", "2", "--configfile", str(configfile)]
+    result = subprocess.run(cmd, cwd=project, capture_output=True, text=True, timeout=900)
+    if check and result.returncode != 0:
+        logs = "\n".join(p.read_text() for p in (project / "logs").rglob("*.log"))
+        raise AssertionError(f"{' '.join(cmd)} failed:\n{result.stderr[-4000:]}\n{logs[-3000:]}")
+    return result
+
+
+def _age(paths, seconds_ago: float) -> None:
+    t = 1_700_000_000 - seconds_ago
+    for p in paths:
+        os.utime(p, (t, t))
+
+
+@pytest.fixture
+def project(tmp_path: Path) -> Path:
+    return _copy_workflow(tmp_path / "project")
+
+
+def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.DataFrame]]:
+    """Terrain files, run folders (all four outputs) and the aggregate tables, oldest first."""
+    terrains = project / "results" / "terrains"
+    terrains.mkdir(parents=True)
+    subprocess.run(
+        ["evomorph", "terrain", "--kind", "plain", str(terrains / "plain.npz")],
+        check=True,
+        capture_output=True,
+    )
+    subprocess.run(
+        [
+            "evomorph",
+            "terrain",
+            "--kind",
+            "rough",
+            "--size",
+            "4",
+            "--seed",
+            "3",
+            str(terrains / "rough.npz"),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    _age(terrains.iterdir(), 300)
+    frames, sources, run_paths = {}, [], []
+    for condition in CONDITIONS:
+        for index, seed in enumerate(SEEDS):
+            run_dir = project / "results" / "runs" / condition / f"seed_{seed}"
+            shift = 0.3 if condition == "rough_nola" else 0.0
+            kwargs = {"generations": 1, "mu": 4, "shift": shift, "la": condition == "plain_la"}
+            path = write_run(run_dir, seed * 10 + index + len(condition), **kwargs)
+            pd.DataFrame({"id": [0], "fitness": [0.0]}).to_parquet(run_dir / "evaluations.parquet")
+            frames[condition, seed] = pd.read_parquet(path)
+            sources.append(
+                RunSource(condition=condition, seed=seed, seed_index=index, history=path)
+            )
+            run_paths += [run_dir / f for f in RUN_FILES]
+    _age(run_paths, 200)
+    agg = project / "results" / "aggregate"
+    agg.mkdir()
+    runs, progression = aggregate_runs(sources)
+    write_csv_atomic(runs, agg / "runs.csv")
+    write_csv_atomic(progression, agg / "progression.csv")
+    _age(agg.iterdir(), 100)
+    return project, frames
+
+
+def _check_png(path: Path, *, min_width: int) -> np.ndarray:
+    image = imread(path)
+    assert image.shape[1] >= min_width, image.shape
+    assert image[..., :3].std() > 0.05, "the figure is blank"
+    assert path.with_suffix(".pdf").read_bytes().startswith(b"%PDF")
+    return image
+
+
+def _run_rule_alone(project: Path, rule: str, *targets: str) -> None:
+    _snakemake(project, *targets, "--allowed-rules", rule)
+
+
+# -- terrain ------------------------------------------------------------------------------
+
+
+def test_make_terrain(project: Path) -> None:
+    from evomorph.sim.terrain import load_terrain
+
+    _run_rule_alone(
+        project, "make_terrain", "results/terrains/rough.npz", "results/terrains/plain.npz"
+    )
+    rough = load_terrain(project / "results/terrains/rough.npz")
+    assert rough.kind == "rough" and rough.seed == 3
+    assert rough.size_m == pytest.approx(4.0) and rough.spacing_m == pytest.approx(0.125)
+    assert 0.02 < float(rough.heights_m.max()) < 0.3  # hills of centimetres, per SPEC §7
+    plain = load_terrain(project / "results/terrains/plain.npz")
+    assert plain.kind == "plain" and float(np.abs(plain.heights_m).max()) == 0.0
+    assert imread(project / "results/terrains/rough.png").shape[0] > 10
+    assert (project / "benchmarks/make_terrain/rough.tsv").is_file()
+
+
+# -- evolve -------------------------------------------------------------------------------
+
+
+def test_evolve_population_and_resume(project: Path) -> None:
+    terrains = project / "results" / "terrains"
+    terrains.mkdir(parents=True)
+    subprocess.run(
+        ["evomorph", "terrain", "--kind", "plain", str(terrains / "plain.npz")],
+        check=True,
+        capture_output=True,
+    )
+    target = "results/runs/plain_la/seed_2/history.parquet"
+    _run_rule_alone(project, "evolve_population", target)
+    run_dir = project / "results/runs/plain_la/seed_2"
+    h = pd.read_parquet(run_dir / "history.parquet")
+    assert sorted(h["generation"].unique()) == [0, 1]
+    assert (h.groupby("generation").size() == 4).all()  # mu = 4
+    final = json.loads((run_dir / "final_population.json").read_text())
+    assert len(final["individuals"]) == 4
+    last = h[h["generation"] == 1]
+    assert sorted(i["id"] for i in final["individuals"]) == sorted(last["id"])
+    assert json.loads((run_dir / "best.json").read_text())["body"]["type"] == "core"
+    state = run_dir / "state" / "state.json"
+    assert state.is_file(), "the state file stays next to the outputs"
+    before = (run_dir / "history.parquet").read_bytes()
+    # A rerun after the outputs were lost resumes from the state and gives the same records.
+    for name in RUN_FILES:
+        (run_dir / name).unlink()
+    _run_rule_alone(project, "evolve_population", target)
+    log = (project / "logs/evolve_population/plain_la/seed_2.log").read_text()
+    assert "resuming from" in log
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(run_dir / "history.parquet"),
+        pd.read_parquet(__import__("io").BytesIO(before)),
+    )
+
+
+# -- analysis -----------------------------------------------------------------------------
+
+
+def test_aggregate_runs(project: Path) -> None:
+    _, frames = _synthetic_study(project)
+    (project / "results/aggregate/runs.csv").unlink()
+    _run_rule_alone(project, "aggregate_runs", "results/aggregate/runs.csv")
+    runs = pd.read_csv(project / "results/aggregate/runs.csv")
+    assert len(runs) == len(CONDITIONS) * len(SEEDS)
+    row = runs[(runs["condition"] == "rough_nola") & (runs["seed"] == 2)].iloc[0]
+    last = frames["rough_nola", 2][frames["rough_nola", 2]["generation"] == 1]
+    assert row["seed_index"] == 1 and row["generation"] == 1
+    assert row["mean_fitness"] == pytest.approx(last["fitness"].mean())
+    assert row["max_fitness"] == pytest.approx(last["fitness"].max())
+    assert row["coverage"] == pytest.approx(last["coverage"].mean())
+    progression = pd.read_csv(project / "results/aggregate/progression.csv")
+    assert len(progression) == len(CONDITIONS) * len(SEEDS) * 2
+
+
+def test_compute_stats(project: Path) -> None:
+    _synthetic_study(project)
+    _run_rule_alone(project, "compute_stats", "results/tables/exp2.csv")
+    table = pd.read_csv(project / "results/tables/exp2.csv").set_index("measure")
+    runs = pd.read_csv(project / "results/aggregate/runs.csv")
+    a = runs[runs["condition"] == "plain_nola"].sort_values("seed_index")["branching"]
+    b = runs[runs["condition"] == "rough_nola"].sort_values("seed_index")["branching"]
+    assert table.loc["branching", "rank_sum_p"] == pytest.approx(stats.mannwhitneyu(a, b).pvalue)
+    assert table.loc["branching", "signed_rank_p"] == pytest.approx(stats.wilcoxon(a, b).pvalue)
+    assert "only 2 pairs" in table.loc["branching", "note"]
+    assert list(table.index)[-1] == "mean_fitness" and len(table) == 9
+    md = (project / "results/tables/exp2.md").read_text()
+    assert "| Relative number of limbs |" in md and "p <" in md
+    assert "Mann–Whitney U" in md.splitlines()[0]  # exp2's headline is rank_sum
+    tex = (project / "results/tables/exp2.tex").read_text()
+    assert r"\toprule" in tex and r"\bottomrule" in tex and "Absolute size" in tex
+
+
+# -- figures ------------------------------------------------------------------------------
+
+
+def test_plot_fitness(project: Path) -> None:
+    _synthetic_study(project)
+    _run_rule_alone(project, "plot_fitness", "results/figures/fitness_exp1.png")
+    png = project / "results/figures/fitness_exp1.png"
+    _check_png(png, min_width=800)
+    first = png.read_bytes()
+    _snakemake(project, str(png), "--allowed-rules", "plot_fitness", "--forcerun", "plot_fitness")
+    assert png.read_bytes() == first, "a rerun writes the same bytes"
+
+
+def test_plot_la_count(project: Path) -> None:
+    _synthetic_study(project)
+    _run_rule_alone(project, "plot_la_count", "results/figures/la_count_exp1.png")
+    _check_png(project / "results/figures/la_count_exp1.png", min_width=800)
+    # exp2 has no condition with linear actuators, so it has no such figure.
+    result = _snakemake(project, "-n", "results/figures/la_count_exp2.png", check=False)
+    assert result.returncode != 0
+
+
+def test_plot_descriptors(project: Path) -> None:
+    _synthetic_study(project)
+    _run_rule_alone(project, "plot_descriptors", "results/figures/descriptors_exp2.png")
+    _check_png(project / "results/figures/descriptors_exp2.png", min_width=1900)
+
+
+def test_draw_best_bodies(project: Path) -> None:
+    _synthetic_study(project)
+    _run_rule_alone(project, "draw_best_bodies", "results/figures/best_rough_nola.png")
+    image = _check_png(project / "results/figures/best_rough_nola.png", min_width=800)
+    assert image.shape[1] == pytest.approx(2 * 2.2 * 200, abs=2)  # best_per_condition = 2
+
+
+def test_plot_environments(project: Path) -> None:
+    _synthetic_study(project)
+    _run_rule_alone(project, "plot_environments", "results/figures/environments.png")
+    image = _check_png(project / "results/figures/environments.png", min_width=1300)
+    assert image.shape[1] == pytest.approx(2 * 3.4 * 200, abs=2)  # two terrains
+
+
+def test_draw_modules(project: Path) -> None:
+    _run_rule_alone(project, "draw_modules", "results/figures/modules.png")
+    image = _check_png(project / "results/figures/modules.png", min_width=2000)
+    assert image.shape[1] == pytest.approx(5 * 2.2 * 200, abs=2)  # C, B, A1, A2, LA
+
+
+def test_tabulate_ea_parameters(project: Path) -> None:
+    _run_rule_alone(project, "tabulate_ea_parameters", "results/tables/ea_parameters.md")
+    md = (project / "results/tables/ea_parameters.md").read_text()
+    assert "| Population size | 4 |" in md and "| Number of offspring | 2 |" in md
+    assert "| Termination condition | 1 generations |" in md and "| Runs | 2 |" in md
+    assert "| Evaluation time | 1 seconds |" in md
+    assert "30° to east" in md
+    tex = (project / "results/tables/ea_parameters.tex").read_text()
+    assert r"Population size & 4 \\" in tex
+    _check_png(project / "results/figures/ea_parameters.png", min_width=900)
+
+
+# -- config and the whole workflow --------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("change", "named"),
+    [
+        (lambda c: c["evolution"].update(population_size="many"), "evolution.population_size"),
+        (lambda c: c["simulation"].update(secnds=3), "secnds"),
+        (lambda c: c["conditions"]["rough_nola"].update(terrain="hills"), "conditions.rough_nola"),
+        (lambda c: c["experiments"]["exp1"].update(conditions=["plain_la", "nope"]), "nope"),
+    ],
+)
+def test_bad_config_is_rejected_with_the_key_named(project: Path, change, named) -> None:
+    cfg = yaml.safe_load(TINY.read_text())
+    change(cfg)
+    bad = project / "bad.yaml"
+    bad.write_text(yaml.safe_dump(cfg))
+    result = _snakemake(project, "-n", configfile=bad, check=False)
+    assert result.returncode != 0
+    assert named in result.stderr + result.stdout
+    assert not (project / "results").exists(), "no job ran"
+
+
+@pytest.mark.slow
+def test_tiny_study_end_to_end_then_up_to_date_and_report(project: Path) -> None:
+    _snakemake(project)
+    for name in ("exp1", "exp2"):
+        assert (project / f"results/tables/{name}.tex").is_file()
+    assert (project / "results/figures/best_plain_la.pdf").is_file()
+    dry = _snakemake(project, "-n")
+    assert "Nothing to be done" in dry.stdout + dry.stderr
+    _snakemake(project, "--report", "results/report.html")
+    html = (project / "results/report.html").read_text(errors="replace")
+    assert "fitness_exp1.png" in html and "exp2.csv" in html
