@@ -150,14 +150,18 @@ def test_hinge_in_the_air_tracks_a_1hz_target() -> None:
 
 
 def _la_gait(prepared, settings) -> np.ndarray:
+    """Front, right and back legs in phase, the left leg opposite, 2 Hz, amplitude tanh(1)."""
     t = _ticks_time(settings)[:, None]
-    phases = np.array([0.0, 0.0, 0.5, 0.5]) * np.pi
-    o = np.sin(2 * np.pi * 2.0 * t - phases[None, :])
+    phases = np.array([0.0, 0.0, 0.0, 1.0]) * np.pi
+    o = math.tanh(1.0) * np.sin(2 * np.pi * 2.0 * t - phases[None, :])
     return prepared.info.ctrl_offset + prepared.info.ctrl_gain * o
 
 
 @pytest.mark.parametrize("force", [DEFAULT_CATALOGUE.linear_actuator.max_force_n, 2.0])
 def test_linear_actuator_stroke_and_force_override(force: float) -> None:
+    """Slides stay within the stroke up to MuJoCo's soft end stops (measured: 5.5 mm with the
+    reference force under the robot's weight, 8 mm / 4.5 mm with 2 N landing impacts; bound
+    1 cm). The 2 N override moves the robot (measured 0.46 m), the reference force cannot."""
     catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=force)
     settings = SimulationSettings(catalogue=catalogue, steering=False)
     prepared = prepare(_robot(LA_LEGGED), PLAIN, settings)
@@ -174,10 +178,10 @@ def test_linear_actuator_stroke_and_force_override(force: float) -> None:
     q = np.array(slides)
     stroke = catalogue.linear_actuator.stroke_m
     assert result.valid
-    assert q.min() > -0.003 and q.max() < stroke + 0.003  # soft limits: measured ≤ 2.7 mm
+    assert q.min() > -0.01 and q.max() < stroke + 0.01
     moved = np.hypot(*np.subtract(result.end_xy, result.start_xy))
     if force == 2.0:
-        assert q.max() - q.min() > 0.9 * stroke and moved > 0.1  # measured ≈ 0.27 m
+        assert q.max() - q.min() > 0.7 * stroke and moved > 0.2
     else:
         assert moved < 0.01  # the reference 0.177 N cannot lift the robot
 

@@ -103,6 +103,9 @@ def test_linear_actuator_override_reaches_the_model() -> None:
     a = info.actuator_kinds.index("linear_actuator")
     np.testing.assert_allclose(model.actuator_forcerange[a], [-2.0, 2.0])
     np.testing.assert_allclose(model.jnt_range[model.actuator_trnid[a, 0]], [0.0, 0.1])
+    # the servo stiffness scales with the force: saturation at the reference's 5 mm error
+    assert model.actuator_gainprm[a, 0] == pytest.approx(35.0 * 2.0 / 0.17658)
+    assert 2.0 / model.actuator_gainprm[a, 0] == pytest.approx(0.17658 / 35.0)
 
 
 def test_spawn_two_centimetres_above_plain_ground() -> None:

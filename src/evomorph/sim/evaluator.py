@@ -67,7 +67,7 @@ class SimulationSettings:
     fitness_cap: float | None = 50.0
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE
     cone: str = "pyramidal"
-    impratio: float = 10.0
+    impratio: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("seconds", "timestep_s", "control_hz", "sample_hz", "impratio"):

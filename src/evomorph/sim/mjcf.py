@@ -9,7 +9,8 @@ MuJoCo derives the inertia of each group from the real geometry.
   limit), armature; driven by a ``position`` actuator (kp, kv = 0) whose force is limited to
   ±max torque and whose control is clamped to the joint range.
 * Linear actuators: limited slide joints 0 … stroke along the limb, damping = max force / max
-  speed, armature; a ``position`` actuator with force limited to ±max force.
+  speed, armature; a ``position`` actuator with force limited to ±max force, whose kp scales
+  with the force limit (`slide_kp`).
 * Contacts: robot geoms collide with the terrain only, not with each other (the reference ran
   Gazebo with a model's default ``self_collide = false``). Friction 1.0 on robot and ground.
 * Plain terrain: an infinite plane at z = 0. Rough terrain: a height field whose heights are
@@ -32,7 +33,12 @@ import numpy as np
 
 from evomorph.body.geometry import BodyLayout, layout, overlapping_modules
 from evomorph.body.grid import Body
-from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
+from evomorph.body.modules import (
+    DEFAULT_CATALOGUE,
+    LinearActuatorSpec,
+    ModuleCatalogue,
+    ModuleType,
+)
 
 if TYPE_CHECKING:
     from evomorph.sim.terrain import Terrain
@@ -41,9 +47,6 @@ if TYPE_CHECKING:
 CLEARANCE_M = 0.02
 #: How far (m) the flat border boxes of a rough terrain extend beyond the height field.
 BORDER_M = 100.0
-#: Joint-limit softness: time constant 2·(default step) instead of MuJoCo's 0.02 s, so a loaded
-#: limit gives way by about a millimetre rather than several.
-LIMIT_SOLVER = 'solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"'
 #: Name of the core's MuJoCo body.
 CORE_BODY = "core"
 
@@ -65,7 +68,7 @@ class PhysicsOptions:
     timestep_s: float = 0.005
     integrator: str = "implicitfast"
     cone: str = "pyramidal"
-    impratio: float = 10.0
+    impratio: float = 1.0
     friction: float = 1.0
     gravity_m_s2: float = -9.8
 
@@ -100,6 +103,14 @@ class ModelInfo:
     side: np.ndarray
     actuator_modules: tuple[int, ...]
     actuator_kinds: tuple[str, ...] = field(default=())
+
+
+def slide_kp(spec: LinearActuatorSpec) -> float:
+    """Servo stiffness (N/m) of a linear actuator: the catalogue's kp, scaled with the force
+    limit relative to the reference actuator, so that every variant saturates at the same
+    position error (reference: 0.17658 N / 35 N/m = 5 mm). Without this a 2 N override would
+    never exceed 35 N/m × 3.5 cm stroke = 1.2 N."""
+    return spec.kp_n_per_m * spec.max_force_n / LinearActuatorSpec.max_force_n
 
 
 def body_problem(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> str | None:
@@ -203,14 +214,14 @@ def mjcf_xml(
                 r = hinge.range_rad
                 parts.append(
                     f'<joint name="j{j.module}" type="hinge" axis="{_vec(j.axis)}" '
-                    f'range="{_f(-r)} {_f(r)}" limited="true" {LIMIT_SOLVER} '
+                    f'range="{_f(-r)} {_f(r)}" limited="true" '
                     f'damping="{_f(hinge.damping_nms_per_rad)}" '
                     f'armature="{_f(hinge.armature_kg_m2)}"/>'
                 )
             else:
                 parts.append(
                     f'<joint name="j{j.module}" type="slide" axis="{_vec(j.axis)}" '
-                    f'range="0 {_f(la.stroke_m)}" limited="true" {LIMIT_SOLVER} '
+                    f'range="0 {_f(la.stroke_m)}" limited="true" '
                     f'damping="{_f(la.damping_ns_per_m)}" armature="{_f(la.armature_kg)}"/>'
                 )
         for b in boxes_of[g]:
@@ -238,7 +249,7 @@ def mjcf_xml(
         else:
             f = la.max_force_n
             actuators.append(
-                f'<position name="a{m.index}" joint="j{m.index}" kp="{_f(la.kp_n_per_m)}" '
+                f'<position name="a{m.index}" joint="j{m.index}" kp="{_f(slide_kp(la))}" '
                 f'ctrlrange="0 {_f(la.stroke_m)}" ctrllimited="true" '
                 f'forcerange="{_f(-f)} {_f(f)}" forcelimited="true"/>'
             )
