@@ -1,6 +1,7 @@
 # Helpers shared by the rules: config validation, paths, and per-rule parameters.
 
 import json
+import os
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
@@ -60,7 +61,8 @@ def evolve_config_file():
             "evolve jobs read one study file: give exactly one --configfile and put "
             f"{', '.join(sorted(relevant)) or 'every key'} into it (not --config)"
         )
-    return str(given[0]) if given else "config/config.yaml"
+    # Relative to the working directory, so that moving the project changes no params.
+    return os.path.relpath(given[0]) if given else "config/config.yaml"
 
 
 def seeds():
