@@ -1,0 +1,154 @@
+"""Evaluator throughput (SPEC.md §6): 20 fixed robots (10 modules, hinges and linear actuators
+mixed), 30 s each, on plain and on rough terrain.
+
+    python bench/evaluator.py [--json] [--repeats 2] [--robots 20]
+
+For T in (plain, rough) it measures the evaluator on 1 and 2 worker threads (model compile,
+CPG, control loop, scoring: everything) and bare ``mj_step(m, d, nstep)`` of the same compiled
+models (no control, no Python loop), and reports
+
+* ``T_evals_per_s_1``, ``T_evals_per_s_2``, ``T_raw_evals_per_s_1``;
+* ``T_ratio_to_raw`` = evaluator 1 worker / raw 1 worker; ``T_scaling`` = 2 workers / 1;
+* ``two_process_probe``: throughput per process of two busy processes relative to one (≈1 on
+  two free cores; lower when the host takes the second core, which caps any scaling);
+* ``paper_study_hours``: 906,000 evaluations split 2:1 plain:rough at the 2-worker rates;
+  ``paper_study_hours_2_free_cores``: the same from the 1-worker CPU time per evaluation,
+  assuming two free cores (what the study costs when nothing else runs);
+* ``T_cpu_s_per_eval_1``, ``T_cpu_ratio_to_raw``: CPU-time versions, and the load average, so
+  that a run on a busy machine can be recognised.
+
+Rates are the best of ``--repeats`` runs (less sensitive to other load on the machine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import time
+
+import mujoco
+import numpy as np
+
+from evomorph.body.grid import place
+from evomorph.body.modules import ModuleType
+from evomorph.brain.weights import CpgWeights
+from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, prepare
+from evomorph.sim.random_bodies import random_body
+from evomorph.sim.terrain import plain_terrain, rough_terrain
+
+PAPER_EVALUATIONS = 906_000
+SEED = 20220601
+
+
+def bench_robots(n: int = 20, *, seed: int = SEED) -> list[Robot]:
+    """``n`` fixed 10-module robots, each with at least one hinge and one linear actuator."""
+    rng = np.random.default_rng(seed)
+    robots: list[Robot] = []
+    while len(robots) < n:
+        tree = random_body(rng, modules=10)
+        body = place(tree)
+        kinds = {m.type for m in body.actuators}
+        if {ModuleType.HINGE, ModuleType.LINEAR_ACTUATOR} <= kinds:
+            robots.append(Robot(tree, CpgWeights.random(body, rng)))
+    return robots
+
+
+def _evaluator_rate(terrain, settings, robots, threads: int, repeats: int) -> tuple[float, float]:
+    """(best wall-clock rate, best CPU-time rate of this thread; the latter only for 1 worker)."""
+    best = best_cpu = 0.0
+    with Evaluator(terrain, settings, threads=threads) as ev:
+        for _ in range(repeats):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            results = ev.evaluate(robots)
+            best = max(best, len(robots) / (time.perf_counter() - t0))
+            best_cpu = max(best_cpu, len(robots) / max(time.thread_time() - c0, 1e-9))
+    assert all(r.valid for r in results), [r.reason for r in results if not r.valid]
+    return best, best_cpu
+
+
+def _raw_rate(terrain, settings, robots, repeats: int) -> tuple[float, float]:
+    """Bare ``mj_step(m, d, nstep)`` of the compiled models: (wall rate, CPU-time rate)."""
+    models = [prepare(r, terrain, settings).model for r in robots]
+    best = best_cpu = 0.0
+    for _ in range(repeats):
+        datas = [mujoco.MjData(m) for m in models]
+        t0, c0 = time.perf_counter(), time.thread_time()
+        for m, d in zip(models, datas, strict=True):
+            mujoco.mj_step(m, d, settings.total_steps)
+        best = max(best, len(models) / (time.perf_counter() - t0))
+        best_cpu = max(best_cpu, len(models) / max(time.thread_time() - c0, 1e-9))
+    return best, best_cpu
+
+
+def _busy(seconds: float) -> float:
+    """Work units done by a CPU-bound loop in ``seconds`` (per process)."""
+    x, n, end = 0.0, 0, time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        for i in range(10_000):
+            x += i * 1e-9
+        n += 1
+    return float(n)
+
+
+def two_process_probe(seconds: float = 2.0) -> float:
+    """Per-process speed of two concurrent busy processes relative to one alone."""
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        one = pool.apply(_busy, (seconds,))
+    with ctx.Pool(2) as pool:
+        two = pool.map(_busy, [seconds, seconds])
+    return float(np.mean(two) / one)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print only the JSON object")
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--robots", type=int, default=20)
+    parser.add_argument("--seconds", type=float, default=30.0)
+    args = parser.parse_args()
+    settings = SimulationSettings(seconds=args.seconds)
+    robots = bench_robots(args.robots)
+    out: dict = {
+        "robots": len(robots),
+        "modules": 10,
+        "seconds": args.seconds,
+        "timestep_s": settings.timestep_s,
+        "cone": settings.cone,
+        "impratio": settings.impratio,
+        "mujoco": mujoco.__version__,
+        "cpu_count": os.cpu_count(),
+        "load_average_1min_before": round(os.getloadavg()[0], 2),
+        "two_process_probe": round(two_process_probe(), 3),
+    }
+    terrains = {"plain": plain_terrain(), "rough": rough_terrain(seed=1)}
+    for name, terrain in terrains.items():
+        one, one_cpu = _evaluator_rate(terrain, settings, robots, 1, args.repeats)
+        two, _ = _evaluator_rate(terrain, settings, robots, 2, args.repeats)
+        raw, raw_cpu = _raw_rate(terrain, settings, robots, args.repeats)
+        out[f"{name}_evals_per_s_1"] = round(one, 3)
+        out[f"{name}_evals_per_s_2"] = round(two, 3)
+        out[f"{name}_raw_evals_per_s_1"] = round(raw, 3)
+        out[f"{name}_ratio_to_raw"] = round(one / raw, 3)
+        out[f"{name}_scaling"] = round(two / one, 3)
+        # CPU-time views (less sensitive to other load on the machine)
+        out[f"{name}_cpu_s_per_eval_1"] = round(1.0 / one_cpu, 4)
+        out[f"{name}_cpu_ratio_to_raw"] = round(one_cpu / raw_cpu, 3)
+        if not args.json:
+            print(f"{name}: {one:.2f} evals/s (1 worker), {two:.2f} (2), raw {raw:.2f}")
+    plain_share = PAPER_EVALUATIONS * 2 / 3
+    rough_share = PAPER_EVALUATIONS / 3
+    seconds = plain_share / out["plain_evals_per_s_2"] + rough_share / out["rough_evals_per_s_2"]
+    out["paper_study_hours"] = round(seconds / 3600, 2)
+    ideal = (
+        plain_share * out["plain_cpu_s_per_eval_1"] + rough_share * out["rough_cpu_s_per_eval_1"]
+    )
+    out["paper_study_hours_2_free_cores"] = round(ideal / 2 / 3600, 2)
+    out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
