@@ -30,6 +30,7 @@ include: "workflow/rules/terrain.smk"
 include: "workflow/rules/evolve.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/render.smk"
 
 
 rule all:

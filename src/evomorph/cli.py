@@ -383,6 +383,188 @@ def _terrain(args: argparse.Namespace) -> None:
     print(json.dumps(save_terrain(terrain, args.out)))
 
 
+# --- render and view (MuJoCo's renderer, headless; docs/rendering.md) -------------------------
+
+
+def _render_inputs(args: argparse.Namespace):
+    """(terrain, simulation settings) of ``render``/``view``: from --config/--condition (the
+    evaluator's settings of that condition) or the defaults with --la-* overrides."""
+    import dataclasses
+    from pathlib import Path
+
+    from evomorph.sim.evaluator import SimulationSettings
+    from evomorph.sim.terrain import load_terrain, plain_terrain, rough_terrain
+
+    if (args.config is None) != (args.condition is None):
+        raise InputError("--config and --condition go together")
+    terrain = None
+    if args.config is not None:
+        from evomorph.config import load_study_config
+
+        study = load_study_config(args.config)
+        settings = study.simulation_settings(study.condition(args.condition).name)
+        if args.terrain is None:
+            tc = study.terrains[study.condition(args.condition).terrain]
+            if tc.kind == "plain":
+                terrain = plain_terrain()
+            else:
+                terrain = rough_terrain(
+                    size_m=tc.size_m, roughness=tc.roughness, seed=tc.seed, spacing_m=tc.spacing_m
+                )
+    else:
+        settings = SimulationSettings(catalogue=_catalogue_from_args(args))
+    if terrain is None:
+        name = args.terrain or "plain"
+        if name == "plain":
+            terrain = plain_terrain()
+        elif Path(name).is_file():
+            terrain = load_terrain(name)
+        else:
+            raise InputError(
+                f"unknown terrain {name!r}: give 'plain' or the path of a terrain .npz"
+            )
+    if args.seconds is not None:
+        settings = dataclasses.replace(settings, seconds=args.seconds)
+    return terrain, settings
+
+
+def _robot_label(ranked) -> str:
+    from pathlib import Path
+
+    p = Path(ranked.source)
+    name = p.parent.name if p.name in ("final_population.json", "best.json") else p.stem
+    return f"{name}  f = {ranked.fitness:.3g}"
+
+
+def _render(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.sim import gl
+
+    if args.check_gl:
+        print(gl.require_backend())
+        return
+    if len(args.paths) < 2:
+        raise InputError("give ROBOT.json [ROBOT.json ...] and the output OUT.mp4 or OUT.png")
+    *sources, out = args.paths
+    suffix = Path(out).suffix.lower()
+    if suffix not in (".mp4", ".png"):
+        raise InputError(f"{out}: the output must be .mp4 (video) or .png (still, contact sheet)")
+    gl.require_backend()  # fail at once, before any simulation, if nothing can render
+    from evomorph.sim import render
+
+    width, height = render.parse_size(args.size)
+    terrain, settings = _render_inputs(args)
+    ranked = render.rank(render.load_ranked_robots(sources))
+    if args.sheet is not None:
+        if suffix != ".png":
+            raise InputError("--sheet writes a PNG: give OUT.png")
+        top = len(ranked) if args.top is None else args.top
+        if not 1 <= top <= len(ranked):
+            raise InputError(f"--top must be 1 … {len(ranked)} (the robots given), got {top}")
+        chosen = ranked[:top]
+        view = render.View(width=width, height=height, fps=args.fps)
+        path, results = render.render_contact_sheet(
+            [(r.robot, _robot_label(r)) for r in chosen],
+            terrain,
+            out,
+            settings=settings,
+            view=view,
+            columns=args.sheet,
+        )
+        summary = {
+            "out": str(path),
+            "robots": [r.source for r in chosen],
+            "fitness": [res.to_dict()["fitness"] for res in results],
+        }
+        print(json.dumps(summary))
+        return
+    if not 1 <= args.rank <= len(ranked):
+        raise InputError(f"--rank must be 1 … {len(ranked)} (the robots given), got {args.rank}")
+    chosen = ranked[args.rank - 1]
+    view = render.View(width=width, height=height, fps=args.fps)
+    if suffix == ".mp4":
+        result = render.render_video(chosen.robot, terrain, out, settings=settings, view=view)
+        print(json.dumps({"robot": chosen.source, **result.to_dict()}))
+        if not result.evaluation.valid:
+            print(f"evomorph render: warning: {result.evaluation.reason}", file=sys.stderr)
+    else:
+        path = render.render_still(
+            chosen.robot, terrain, out, settings=settings, view=view, label=_robot_label(chosen)
+        )
+        print(json.dumps({"robot": chosen.source, "out": str(path)}))
+
+
+def _view(args: argparse.Namespace) -> None:
+    from evomorph.sim import render
+
+    problem = render.display_problem()
+    if problem is not None:
+        raise InputError(problem)
+    terrain, settings = _render_inputs(args)
+    ranked = render.load_ranked_robots([args.robot])
+    result = render.view_robot(ranked[0].robot, terrain, settings=settings)
+    if result is not None:
+        print(json.dumps({"robot": args.robot, **result.to_dict()}))
+
+
+class _IntermixedParser(argparse.ArgumentParser):
+    """A subcommand parser whose positionals may come after options (``ROBOT --size WxH OUT``)."""
+
+    _mixing = False
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        if self._mixing:
+            return super().parse_known_args(args, namespace)
+        self._mixing = True
+        try:
+            return self.parse_known_intermixed_args(args, namespace)
+        finally:
+            self._mixing = False
+
+
+def _add_render_parsers(sub) -> None:
+    """Register ``render`` and ``view``."""
+
+    def common(q: argparse.ArgumentParser) -> None:
+        q.add_argument(
+            "--terrain",
+            default=None,
+            metavar="plain|PATH.npz",
+            help="terrain (default plain, or the condition's terrain with --config)",
+        )
+        q.add_argument("--config", metavar="CONFIG.yaml", help="simulate as this study does")
+        q.add_argument("--condition", metavar="NAME", help="... for this condition")
+        q.add_argument("--seconds", type=float, default=None, help="simulated seconds (30)")
+        _add_catalogue_args(q)
+
+    p = sub.add_parser(
+        "render",
+        help="video (.mp4) of a robot walking, its starting pose (.png), or a contact sheet",
+        description="Render robots headless with MuJoCo (EGL or OSMesa; MUJOCO_GL is honoured). "
+        "ROBOT.json: a robot JSON or a run's final_population.json (its best).",
+    )
+    p.__class__ = _IntermixedParser
+    p.add_argument("paths", nargs="*", metavar="ROBOT.json ... OUT.mp4|OUT.png")
+    common(p)
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    p.add_argument("--size", default="640x480", metavar="WxH", help="frame size (640x480)")
+    p.add_argument("--rank", type=int, default=1, help="render the K-th fittest robot given (1)")
+    p.add_argument(
+        "--sheet", type=int, default=None, metavar="N", help="contact sheet: N stills per robot"
+    )
+    p.add_argument("--top", type=int, default=None, help="contact sheet of the N fittest (all)")
+    p.add_argument(
+        "--check-gl", action="store_true", help="print the GL backend that works, or fail"
+    )
+    p.set_defaults(func=_render)
+
+    p = sub.add_parser("view", help="MuJoCo's interactive viewer on a robot (needs a display)")
+    p.add_argument("robot", metavar="ROBOT.json")
+    common(p)
+    p.set_defaults(func=_view)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="evomorph",
@@ -443,6 +625,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_evolve)
 
     _add_analysis_parsers(sub)
+    _add_render_parsers(sub)
 
     return parser
 

@@ -1,0 +1,137 @@
+"""Rendering (docs/rendering.md): a 1 s clip of a known robot (frame count, size, frames not
+blank and changing), the rendered robot is the simulated robot, stills, contact sheets, the
+CLI's input errors, and the viewer's one-line refusal without a display. Tests that draw are
+skipped, with the reason, where no headless GL backend works."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from evomorph.cli import main
+from evomorph.sim import gl
+from evomorph.sim.evaluator import SimulationSettings, evaluate_robot
+from evomorph.sim.terrain import plain_terrain, rough_terrain
+
+DATA = Path(__file__).parent / "data"
+WALKER = DATA / "render_walker.json"
+
+needs_gl = pytest.mark.skipif(
+    not gl.gl_available(), reason=f"no headless GL backend: {gl.unavailable_reason()}"
+)
+
+
+def _robot():
+    from evomorph.sim.render import load_ranked_robots
+
+    return load_ranked_robots([WALKER])[0].robot
+
+
+@needs_gl
+def test_one_second_clip(tmp_path: Path) -> None:
+    iio = pytest.importorskip("imageio.v3", reason="the render extra (imageio) is not installed")
+    pytest.importorskip("imageio_ffmpeg", reason="the render extra (imageio-ffmpeg) is missing")
+    from evomorph.sim.render import View, render_video
+
+    out = tmp_path / "clip.mp4"
+    settings = SimulationSettings(seconds=1.0)
+    result = render_video(
+        _robot(), plain_terrain(), out, settings=settings, view=View(width=160, height=120)
+    )
+    assert result.frames == 31  # t = 0, 1/30, ..., 1 s
+    frames = iio.imread(out, index=None)
+    assert frames.shape == (31, 120, 160, 3)
+    assert all(f.std() > 5 for f in frames)  # not blank
+    moved = np.abs(np.diff(frames.astype(int), axis=0)).mean(axis=(1, 2, 3))
+    assert (moved > 0).sum() >= 20  # frames change over time
+    assert np.abs(frames[-1].astype(int) - frames[0]).mean() > 0.5
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(out))
+    meta = next(reader)
+    reader.close()
+    assert meta["codec"].startswith("h264") and meta["pix_fmt"].startswith("yuv420p")
+    assert meta["fps"] == 30 and tuple(meta["size"]) == (160, 120)
+    assert not list(tmp_path.glob(".*"))  # the temp file was renamed into place
+
+
+@needs_gl
+@pytest.mark.parametrize("terrain", ["plain", "rough"])
+def test_rendered_robot_is_the_simulated_robot(tmp_path: Path, terrain: str) -> None:
+    """The core position in the last frame's data is the evaluator's end position."""
+    pytest.importorskip("imageio_ffmpeg", reason="the render extra (imageio-ffmpeg) is missing")
+    from evomorph.sim.render import View, render_video
+
+    ground = plain_terrain() if terrain == "plain" else rough_terrain(size_m=4.0, seed=1)
+    settings = SimulationSettings(seconds=2.0)
+    robot = _robot()
+    result = render_video(
+        robot, ground, tmp_path / "v.mp4", settings=settings, view=View(width=64, height=48)
+    )
+    evaluated = evaluate_robot(robot, ground, settings)
+    assert evaluated.valid and result.evaluation.valid
+    assert result.frame_times_s[-1] == pytest.approx(2.0)
+    np.testing.assert_array_equal(result.core_xyz[-1, :2], np.array(evaluated.end_xy))
+    assert result.evaluation.fitness == evaluated.fitness
+    np.testing.assert_array_equal(result.evaluation.trajectory_xy, evaluated.trajectory_xy)
+
+
+@needs_gl
+def test_still_and_contact_sheet_cli(tmp_path: Path, capsys) -> None:
+    iio = pytest.importorskip("imageio.v3", reason="the render extra (imageio) is not installed")
+    still = tmp_path / "still.png"
+    assert main(["render", str(WALKER), "--size", "96x64", str(still)]) == 0
+    image = iio.imread(still)
+    assert image.shape == (64, 96, 3) and image.std() > 5
+    other = tmp_path / "other.json"
+    data = json.loads(WALKER.read_text())
+    other.write_text(json.dumps({**data, "fitness": -1.0}))
+    sheet = tmp_path / "sheet.png"
+    args = ["render", str(other), str(WALKER), "--sheet", "3", "--top", "2", "--seconds", "1"]
+    assert main([*args, "--size", "64x48", str(sheet)]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["robots"] == [str(WALKER), str(other)]  # fittest first
+    assert iio.imread(sheet).shape == (2 * (48 + 4) + 4, 3 * (64 + 4) + 4, 3)
+
+
+def test_render_input_errors(tmp_path: Path, capsys) -> None:
+    cases = [
+        [str(WALKER), str(tmp_path / "out.gif")],
+        [str(WALKER)],
+        [str(tmp_path / "missing.json"), str(tmp_path / "out.png")],
+        [str(WALKER), "--size", "640by480", str(tmp_path / "out.png")],
+        [str(WALKER), "--rank", "2", str(tmp_path / "out.png")],
+        [str(WALKER), "--terrain", "nowhere.npz", str(tmp_path / "out.png")],
+        [str(WALKER), "--fps", "0", str(tmp_path / "out.mp4")],
+    ]
+    for argv in cases:
+        code = main(["render", *argv])
+        err = capsys.readouterr().err.strip()
+        if not gl.gl_available() and code == 2 and "GL" in err:
+            continue  # without a backend every render stops at once, with the install hint
+        assert code == 2, argv
+        assert len(err.splitlines()) == 1 and err.startswith("evomorph render: error:"), err
+
+
+def test_no_backend_is_one_clear_line(monkeypatch, capsys) -> None:
+    gl._choose.cache_clear()
+    monkeypatch.setenv("MUJOCO_GL", "osmesa-nonexistent")
+    try:
+        assert not gl.gl_available()
+        assert main(["render", "--check-gl"]) == 2
+    finally:
+        gl._choose.cache_clear()
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "MUJOCO_GL" in err
+
+
+def test_view_without_display_exits_2(monkeypatch, capsys) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    assert main(["view", str(WALKER)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no display" in err
