@@ -15,7 +15,10 @@ models (no control, no Python loop), and reports
   ``paper_study_hours_2_free_cores``: the same from the 1-worker CPU time per evaluation,
   assuming two free cores (what the study costs when nothing else runs);
 * ``T_cpu_s_per_eval_1``, ``T_cpu_ratio_to_raw``: CPU-time versions, and the load average, so
-  that a run on a busy machine can be recognised.
+  that a run on a busy machine can be recognised;
+* ``T_cpu_ratio_to_raw_controlled``: evaluator vs the same models stepped with their CPG
+  controls from a minimal loop: the evaluator's own overhead, separated from the extra physics
+  cost of robots that move (raw stepping leaves them resting).
 
 Rates are the best of ``--repeats`` runs (less sensitive to other load on the machine).
 """
@@ -82,6 +85,25 @@ def _raw_rate(terrain, settings, robots, repeats: int) -> tuple[float, float]:
     return best, best_cpu
 
 
+def _controlled_rate(terrain, settings, robots, repeats: int) -> float:
+    """Diagnostic: the same models driven by their precomputed (unsteered) CPG controls from a
+    minimal loop, one ``mj_step(m, d, 25)`` per tick: the physics of moving robots, without the
+    evaluator's compile, sampling, steering and scoring (CPU-time rate)."""
+    preps = [prepare(r, terrain, settings) for r in robots]
+    per_tick = round(1.0 / settings.control_hz / settings.timestep_s)
+    best = 0.0
+    for _ in range(repeats):
+        datas = [mujoco.MjData(p.model) for p in preps]
+        c0 = time.thread_time()
+        for p, d in zip(preps, datas, strict=True):
+            ctrl, m = d.ctrl, p.model
+            for row in p.base:
+                ctrl[:] = row
+                mujoco.mj_step(m, d, per_tick)
+        best = max(best, len(preps) / max(time.thread_time() - c0, 1e-9))
+    return best
+
+
 def _busy(seconds: float) -> float:
     """Work units done by a CPU-bound loop in ``seconds`` (per process)."""
     x, n, end = 0.0, 0, time.perf_counter() + seconds
@@ -128,6 +150,7 @@ def main() -> None:
         one, one_cpu = _evaluator_rate(terrain, settings, robots, 1, args.repeats)
         two, _ = _evaluator_rate(terrain, settings, robots, 2, args.repeats)
         raw, raw_cpu = _raw_rate(terrain, settings, robots, args.repeats)
+        controlled_cpu = _controlled_rate(terrain, settings, robots, args.repeats)
         out[f"{name}_evals_per_s_1"] = round(one, 3)
         out[f"{name}_evals_per_s_2"] = round(two, 3)
         out[f"{name}_raw_evals_per_s_1"] = round(raw, 3)
@@ -136,6 +159,7 @@ def main() -> None:
         # CPU-time views (less sensitive to other load on the machine)
         out[f"{name}_cpu_s_per_eval_1"] = round(1.0 / one_cpu, 4)
         out[f"{name}_cpu_ratio_to_raw"] = round(one_cpu / raw_cpu, 3)
+        out[f"{name}_cpu_ratio_to_raw_controlled"] = round(one_cpu / controlled_cpu, 3)
         if not args.json:
             print(f"{name}: {one:.2f} evals/s (1 worker), {two:.2f} (2), raw {raw:.2f}")
     plain_share = PAPER_EVALUATIONS * 2 / 3

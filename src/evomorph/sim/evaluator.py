@@ -17,6 +17,7 @@ Units: seconds, metres, radians.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -26,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from evomorph.body.geometry import layout
 from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue
 from evomorph.body.tree import BodyError, BodyNode
@@ -163,6 +165,11 @@ class Schedule:
 
 def make_schedule(settings: SimulationSettings, *, frame_hz: float | None = None) -> Schedule:
     """The event schedule of an episode; ``frame_hz`` adds frame events (for rendering)."""
+    return _schedule(settings, frame_hz)
+
+
+@functools.lru_cache(maxsize=64)
+def _schedule(settings: SimulationSettings, frame_hz: float | None) -> Schedule:
     dt = settings.timestep_s
     total = settings.total_steps
     ticks = control_ticks(settings.seconds, settings.control_hz)
@@ -202,11 +209,14 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
         body = place(robot.body)
     except BodyError as exc:  # two modules in one grid cell: they would overlap physically
         return f"modules overlap: {exc}"
-    problem = body_problem(body, settings.catalogue)
+    lay = layout(body, settings.catalogue)
+    problem = body_problem(body, settings.catalogue, body_layout=lay)
     if problem is not None:
         return problem
     robot.brain.check_matches(body)
-    model, info = build_model(body, terrain, settings.catalogue, physics=settings.physics)
+    model, info = build_model(
+        body, terrain, settings.catalogue, physics=settings.physics, body_layout=lay
+    )
     n = len(info.actuator_modules)
     ticks = control_ticks(settings.seconds, settings.control_hz)
     if n:
@@ -260,6 +270,10 @@ def run_episode(
     pi = math.pi
     atan2 = math.atan2
     step = mujoco.mj_step
+    multiply, subtract = np.multiply, np.subtract
+    pose = qpos[a : a + 7]  # views into the MjData buffers, made once
+    position = qpos[a : a + 3]
+    base_rows, left_rows, right_rows = list(base), list(left), list(right)
     for nstep, tick, sample, frame, t in zip(
         schedule.nstep,
         schedule.tick,
@@ -269,20 +283,19 @@ def run_episode(
         strict=True,
     ):
         if sample >= 0:
-            traj[sample] = qpos[a : a + 3]
+            traj[sample] = position
         if tick >= 0:
             if steer:
-                px, py = qpos[a], qpos[a + 1]
-                qw, qx, qy, qz = qpos[a + 3], qpos[a + 4], qpos[a + 5], qpos[a + 6]
+                px, py, _, qw, qx, qy, qz = pose.tolist()  # Python floats: cheaper arithmetic
                 fx = 2.0 * (qx * qy - qw * qz)  # core forward (+y body axis) in world XY
                 fy = 1.0 - 2.0 * (qx * qx + qz * qz)
                 tx, ty = target_x - px, target_y - py
                 theta = atan2(fx * ty - fy * tx, fx * tx + fy * ty)  # > 0: target to the left
                 s = ((pi - abs(theta)) / pi) ** STEERING_EXPONENT
-                np.multiply(left[tick] if theta > 0 else right[tick], 1.0 - s, out=tmp)
-                np.subtract(base[tick], tmp, out=ctrl)
+                multiply(left_rows[tick] if theta > 0 else right_rows[tick], 1.0 - s, out=tmp)
+                subtract(base_rows[tick], tmp, out=ctrl)
             else:
-                ctrl[:] = base[tick]
+                ctrl[:] = base_rows[tick]
         if frame and on_frame is not None:
             on_frame(model, data, t)
         if nstep:

@@ -113,9 +113,15 @@ def slide_kp(spec: LinearActuatorSpec) -> float:
     return spec.kp_n_per_m * spec.max_force_n / LinearActuatorSpec.max_force_n
 
 
-def body_problem(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> str | None:
-    """Why ``body`` cannot be simulated (modules overlapping physically at rest), or None."""
-    pairs = overlapping_modules(layout(body, catalogue))
+def body_problem(
+    body: Body,
+    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
+    *,
+    body_layout: BodyLayout | None = None,
+) -> str | None:
+    """Why ``body`` cannot be simulated (modules overlapping physically at rest), or None.
+    ``body_layout``: its layout, if already computed."""
+    pairs = overlapping_modules(body_layout or layout(body, catalogue))
     if not pairs:
         return None
     where = {m.index: (m.path or "core") for m in body.modules}
@@ -179,9 +185,10 @@ def mjcf_xml(
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
     *,
     physics: PhysicsOptions = PhysicsOptions(),
+    body_layout: BodyLayout | None = None,
 ) -> tuple[str, BodyLayout, float]:
     """(MJCF text, layout, spawn z of the core) of ``body`` on ``terrain``."""
-    lay = layout(body, catalogue)
+    lay = body_layout or layout(body, catalogue)
     z0 = spawn_height(lay, terrain)
     asset, ground, _, _ = _terrain_xml(terrain, physics.friction)
     hinge, la = catalogue.hinge, catalogue.linear_actuator
@@ -273,10 +280,11 @@ def build_model(
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
     *,
     physics: PhysicsOptions = PhysicsOptions(),
+    body_layout: BodyLayout | None = None,
 ) -> tuple[mujoco.MjModel, ModelInfo]:
     """Compile ``body`` on ``terrain``: the MuJoCo model (height field data filled in) and its
     `ModelInfo`. Does not check for overlapping modules (see `body_problem`)."""
-    xml, lay, z0 = mjcf_xml(body, terrain, catalogue, physics=physics)
+    xml, lay, z0 = mjcf_xml(body, terrain, catalogue, physics=physics, body_layout=body_layout)
     model = mujoco.MjModel.from_xml_string(xml)
     if terrain.kind != "plain":
         heights = np.asarray(terrain.heights_m, dtype=float)
