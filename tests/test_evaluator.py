@@ -216,8 +216,9 @@ def test_invalid_robots_do_not_stop_the_batch() -> None:
     assert "NaN" in results[2].reason and results[2].fitness == -math.inf
 
 
-def test_physics_blow_up_is_invalid() -> None:
+def test_physics_blow_up_is_invalid(tmp_path, monkeypatch) -> None:
     """MuJoCo resets silently after BADQACC: the warning, not only NaN, marks it invalid."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
     settings = SimulationSettings(seconds=3.0)
     prepared = prepare(_robot(SNAKE), PLAIN, settings)
     prepared.model.actuator_gainprm[:, 0] = 1e12  # absurd servo gain, unlimited force
