@@ -64,6 +64,7 @@ def test_settings_validation() -> None:
         {"seconds": math.nan},
         {"cone": "round"},
         {"timestep_s": 0.5},
+        {"sample_hz": 1000.0},
     ):
         with pytest.raises(InputError):
             SimulationSettings(**bad)

@@ -83,6 +83,11 @@ class SimulationSettings:
                 f"simulation timestep_s {self.timestep_s} is longer than a control tick "
                 f"({1.0 / self.control_hz} s)"
             )
+        if self.sample_hz * self.timestep_s > 1.0:
+            raise InputError(
+                f"simulation sample_hz {self.sample_hz} is faster than the physics step "
+                f"({self.timestep_s} s)"
+            )
         if self.cone not in ("pyramidal", "elliptic"):
             raise InputError(
                 f"simulation cone must be 'pyramidal' or 'elliptic', got {self.cone!r}"
