@@ -230,7 +230,8 @@ def test_plot_fitness(project: Path) -> None:
     png = project / "results/figures/fitness_exp1.png"
     _check_png(png, min_width=800)
     first = png.read_bytes()
-    _snakemake(project, str(png), "--allowed-rules", "plot_fitness", "--forcerun", "plot_fitness")
+    target = str(png.relative_to(project))
+    _snakemake(project, target, "--allowed-rules", "plot_fitness", "--forcerun", "plot_fitness")
     assert png.read_bytes() == first, "a rerun writes the same bytes"
 
 
@@ -238,9 +239,9 @@ def test_plot_la_count(project: Path) -> None:
     _synthetic_study(project)
     _run_rule_alone(project, "plot_la_count", "results/figures/la_count_exp1.png")
     _check_png(project / "results/figures/la_count_exp1.png", min_width=800)
-    # exp2 has no condition with linear actuators, so it has no such figure.
-    result = _snakemake(project, "-n", "results/figures/la_count_exp2.png", check=False)
-    assert result.returncode != 0
+    # exp2 has no condition with linear actuators, so the study does not ask for its figure.
+    dry = _snakemake(project, "-n", "--forceall")
+    assert "la_count_exp1.png" in dry.stdout and "la_count_exp2" not in dry.stdout
 
 
 def test_plot_descriptors(project: Path) -> None:
@@ -260,7 +261,7 @@ def test_plot_environments(project: Path) -> None:
     _synthetic_study(project)
     _run_rule_alone(project, "plot_environments", "results/figures/environments.png")
     image = _check_png(project / "results/figures/environments.png", min_width=1300)
-    assert image.shape[1] == pytest.approx(2 * 3.4 * 200, abs=2)  # two terrains
+    assert image.shape[1] == pytest.approx((2 * 3.4 + 0.8) * 200, abs=2)  # two terrains
 
 
 def test_draw_modules(project: Path) -> None:

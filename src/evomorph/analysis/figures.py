@@ -18,7 +18,8 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import LightSource
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
 
 from evomorph.analysis.stats import MEASURE_LABELS
@@ -267,49 +268,55 @@ def plot_best_bodies(
     return paths
 
 
-def _hillshade(heights: np.ndarray) -> np.ndarray:
-    if heights.size < 4 or np.ptp(heights) == 0:
-        return np.full(heights.shape + (3,), 0.82)
+def _shaded_heights(heights_cm: np.ndarray, vmin: float, vmax: float):
+    """RGB of heights coloured by value (cm) and lightly hill-shaded."""
+    cmap = sns.color_palette("crest_r", as_cmap=True)
+    norm = Normalize(vmin=vmin, vmax=vmax)
+    if heights_cm.size < 4 or np.ptp(heights_cm) == 0:
+        return cmap(norm(heights_cm))[..., :3], cmap, norm
     light = LightSource(azdeg=315, altdeg=45)
-    cmap = sns.color_palette("crest", as_cmap=True)
-    return light.shade(heights, cmap=cmap, blend_mode="soft", vert_exag=4.0)
+    rgb = light.shade(heights_cm, cmap=cmap, norm=norm, blend_mode="soft", vert_exag=0.5)
+    return rgb, cmap, norm
 
 
 def plot_environments(
     terrains: Sequence[tuple[str, str | Path]], out: Sequence[str | Path]
 ) -> list[Path]:
-    """Each terrain as a hill-shaded map (x, y in m) with its height range, side by side."""
-    from evomorph.sim.terrain import load_terrain, terrain_statistics
+    """Each terrain as a map (x, y in m) coloured by height (cm) and hill-shaded, side by
+    side on one colour scale; a plain terrain is drawn at the size of the largest field."""
+    from evomorph.sim.terrain import load_terrain
 
     paths = check_outputs(out)
     if not terrains:
         raise InputError("no terrains to draw")
     loaded = [(name, load_terrain(path)) for name, path in terrains]
+    grids = [np.asarray(t.heights_m, dtype=float) * 100 for _, t in loaded]
+    vmin = min(0.0, *(float(g.min()) for g in grids))
+    vmax = max(1.0, *(float(g.max()) for g in grids))
+    largest = max(
+        [float(t.spacing_m) * (np.asarray(t.heights_m).shape[1] - 1) for _, t in loaded] + [0.0]
+    )
     with _style(), _context():
-        fig = Figure(figsize=(3.4 * len(loaded), 3.6))
+        fig = Figure(figsize=(3.4 * len(loaded) + 0.8, 3.6))
         axes = np.atleast_1d(fig.subplots(1, len(loaded)))
-        for ax, (name, terrain) in zip(axes, loaded, strict=True):
-            heights = np.asarray(terrain.heights_m, dtype=float)
+        for ax, (name, terrain), heights in zip(axes, loaded, grids, strict=True):
             ny, nx = heights.shape
             if heights.size <= 1:
-                half = float(terrain.size_m) / 2
+                half = (largest or 10.0) / 2
                 extent = (-half, half, -half, half)
             else:
-                s = float(terrain.spacing_m)
-                x0, y0 = -(nx - 1) * s / 2, -(ny - 1) * s / 2
-                extent = (x0, x0 + (nx - 1) * s, y0, y0 + (ny - 1) * s)
-            ax.imshow(_hillshade(heights), origin="lower", extent=extent, interpolation="nearest")
+                step = float(terrain.spacing_m)
+                x0, y0 = -(nx - 1) * step / 2, -(ny - 1) * step / 2
+                extent = (x0, x0 + (nx - 1) * step, y0, y0 + (ny - 1) * step)
+            rgb, cmap, norm = _shaded_heights(heights, vmin, vmax)
+            ax.imshow(rgb, origin="lower", extent=extent, interpolation="nearest")
             ax.grid(False)
-            stats = terrain_statistics(terrain)
-            low, high = float(heights.min()) * 100, float(heights.max()) * 100
-            subtitle = f"{terrain.kind}, heights {low:.1f} … {high:.1f} cm"
-            if "std_m" in stats:
-                subtitle += f", std {float(stats['std_m']) * 100:.1f} cm"
-            ax.set_title(f"{name}\n{subtitle}", fontsize=8)
+            low, high = float(heights.min()), float(heights.max())
+            ax.set_title(f"{name} ({terrain.kind})\nheights {low:.1f} … {high:.1f} cm", fontsize=8)
             ax.set_xlabel("x (m)")
-            ax.set_ylabel("y (m)")
             ax.plot([0], [0], marker="^", color="k", markersize=5)
-        fig.tight_layout()
+        axes[0].set_ylabel("y (m)")
+        fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=list(axes), label="height (cm)")
     return save_figure(fig, paths)
 
 
@@ -342,7 +349,7 @@ def plot_modules(
     fig = Figure(figsize=(2.2 * len(panels), 2.4))
     for i, (title, body) in enumerate(panels):
         ax = fig.add_subplot(1, len(panels), i + 1, projection="3d")
-        draw_body(ax, body, catalogue, span_m=(0.1, 0.2, 0.06))
+        draw_body(ax, body, catalogue, span_m=(0.1, 0.2, 0.06), azim=50.0)
         ax.set_title(title, fontsize=8, pad=0)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0.02)
     return save_figure(fig, paths)
