@@ -23,8 +23,8 @@ set-threads:
 
 set-resources:
   evolve_population:
-    # paper config: 15,100 evaluations per run, measured ~16 CPU-min (plain) and ~33 CPU-min
-    # (rough) per run here, i.e. ~5-10 min on 4 CPUs; 4 h leaves room for slow nodes
+    # paper config: 15,100 evaluations per run, measured ~14 CPU-min (plain) and ~31 CPU-min
+    # (rough) per run here, i.e. ~4-9 min on 4 CPUs; 4 h leaves room for slow nodes
     # (a job that runs out of time resumes from its state file on the next snakemake call).
     runtime: 240
     mem_mb: 4000
