@@ -601,7 +601,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timestep", type=float, default=None, help="physics step in s")
     p.add_argument("--threads", type=int, default=1, help="worker threads (default 1)")
     p.add_argument(
-        "--random-brain", type=int, default=None, metavar="SEED",
+        "--random-brain",
+        type=int,
+        default=None,
+        metavar="SEED",
         help="draw CPG weights for robots without a brain from this seed",
     )
     p.set_defaults(func=_simulate)

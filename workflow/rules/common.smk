@@ -1,6 +1,7 @@
 # Helpers shared by the rules: config validation, paths, and per-rule parameters.
 
 import json
+import sys
 import os
 from pathlib import Path
 
@@ -191,3 +192,51 @@ def all_outputs():
     out += figure_paths("ea_parameters")
     out += [f"{RESULTS}/tables/ea_parameters.md", f"{RESULTS}/tables/ea_parameters.tex"]
     return out
+
+
+# --- videos (render.smk) ---------------------------------------------------------------
+
+#: Length (s) and frame rate (Hz) of each video; how many of a condition's best runs get one.
+VIDEO_SECONDS = 30.0
+VIDEO_FPS = 30
+VIDEO_SIZE = "640x480"
+VIDEO_RUNS = 3
+SHEET_STILLS = 6
+SHEET_SIZE = "320x240"
+
+
+def video_ranks():
+    return list(range(1, min(VIDEO_RUNS, len(STUDY.seeds)) + 1))
+
+
+def video_outputs():
+    """Every video and contact sheet of the `videos` target."""
+    out = []
+    for condition in STUDY.conditions:
+        out += [f"{RESULTS}/videos/{condition}/rank_{k}.mp4" for k in video_ranks()]
+        out.append(f"{RESULTS}/videos/{condition}/contact_sheet.png")
+    return out
+
+
+def condition_populations(wildcards):
+    return [run_file(wildcards.condition, s, "final_population.json") for s in seeds()]
+
+
+def _videos_requested():
+    """Whether `videos` or a video file is a target (the DAG settings are not set while the
+    Snakefile is parsed, so the command line is read too)."""
+    settings = getattr(workflow, "dag_settings", None)
+    targets = set(getattr(settings, "targets", None) or ()) | set(sys.argv[1:])
+    return any(
+        t == "videos" or str(t).startswith(f"{RESULTS}/videos/") for t in targets
+    )
+
+
+def exit_unless_gl_available():
+    """Stop the workflow with one line when no headless GL backend can render."""
+    from evomorph.sim.gl import unavailable_reason
+
+    why = unavailable_reason()
+    if why:
+        print(f"videos: {why}", file=sys.stderr)
+        sys.exit(1)
