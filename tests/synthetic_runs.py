@@ -70,7 +70,12 @@ def write_run(run_dir: Path, seed: int, *, body: dict | None = None, **kwargs) -
     }
     (run_dir / "best.json").write_text(json.dumps(best))
     individuals = [
-        {"body": body or SNAKE, "brain": best["brain"], "id": int(r.id), "fitness": float(r.fitness)}
+        {
+            "body": body or SNAKE,
+            "brain": best["brain"],
+            "id": int(r.id),
+            "fitness": float(r.fitness),
+        }
         for r in last.itertuples()
     ]
     final = {"generation": int(frame["generation"].max()), "individuals": individuals}

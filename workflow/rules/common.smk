@@ -1,8 +1,8 @@
 # Helpers shared by the rules: config validation, paths, and per-rule parameters.
 
 import json
-import sys
 import os
+import sys
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
