@@ -20,7 +20,7 @@ models (no control, no Python loop), and reports
   controls from a minimal loop: the evaluator's own overhead, separated from the extra physics
   cost of robots that move (raw stepping leaves them resting).
 
-Rates are the best of ``--repeats`` runs (less sensitive to other load on the machine).
+Rates are the best of ``--repeats`` (default 3) runs (less sensitive to other load on the machine).
 """
 
 from __future__ import annotations
@@ -127,7 +127,7 @@ def two_process_probe(seconds: float = 2.0) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print only the JSON object")
-    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--robots", type=int, default=20)
     parser.add_argument("--seconds", type=float, default=30.0)
     args = parser.parse_args()

@@ -10,7 +10,8 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from evomorph.body.drawing import PART_COLORS, draw_bodies, draw_body
+from evomorph.body.colors import PART_COLORS
+from evomorph.body.drawing import draw_bodies, draw_body
 from evomorph.body.tree import parse_body
 from evomorph.errors import InputError
 

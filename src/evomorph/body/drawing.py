@@ -19,22 +19,12 @@ from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from evomorph.body.colors import part_color
 from evomorph.body.geometry import layout
 from evomorph.body.grid import Body, place
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode, load_body
 from evomorph.errors import InputError
-
-#: Face colour of each box part (`PlacedBox.part`).
-PART_COLORS: dict[str, str] = {
-    "core": "#f2c500",  # yellow
-    "brick": "#d62728",  # red
-    "frame": "#2ca02c",  # hinge frame: green (a linear actuator's frame is recoloured below)
-    "servo": "#176117",  # hinge servo: darker green
-    "la_frame": "#17c3d6",  # linear actuator frame: cyan
-    "rod": "#0e7f8c",  # linear actuator rod: darker cyan
-    "plate": "#0e7f8c",
-}
 
 #: Output formats by file suffix, with metadata that keeps reruns byte-identical.
 _FORMATS: dict[str, tuple[str, dict[str, None]]] = {
@@ -60,12 +50,6 @@ def _bounds(boxes) -> tuple[np.ndarray, np.ndarray]:
     centers = np.array([b.center_m for b in boxes])
     halves = np.array([b.half_size_m for b in boxes])
     return (centers - halves).min(axis=0), (centers + halves).max(axis=0)
-
-
-def _part_color(part: str, is_linear_actuator: bool) -> str:
-    if part == "frame" and is_linear_actuator:
-        return PART_COLORS["la_frame"]
-    return PART_COLORS[part]
 
 
 def draw_body(
@@ -97,7 +81,7 @@ def draw_body(
     colors: list[tuple[float, float, float]] = []
     for box in boxes:
         corners = np.asarray(box.center_m) + _CORNER_SIGNS * np.asarray(box.half_size_m)
-        base = np.array(to_rgb(_part_color(box.part, box.module in la_modules)))
+        base = np.array(to_rgb(part_color(box.part, is_linear_actuator=box.module in la_modules)))
         for face, normal in zip(_FACES, _NORMALS, strict=True):
             faces.append(corners[list(face)])
             shade = 0.55 + 0.45 * max(0.0, float(normal @ _LIGHT))

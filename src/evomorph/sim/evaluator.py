@@ -10,7 +10,7 @@ Steering reads the core's pose (free-joint qpos) once per control tick. A robot 
 becomes NaN/inf or explodes (MuJoCo warnings BADQACC/BADQPOS/BADQVEL, after which MuJoCo
 silently resets the state; or a core leaving the plausible region) is invalid with fitness
 −inf and a reason; the batch goes on. Evaluation is deterministic, so the results do not
-depend on the number of worker threads (MuJoCo releases the GIL while stepping).
+depend on the number of workers.
 
 Units: seconds, metres, radians.
 """
@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import functools
 import math
+import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -345,11 +346,28 @@ def evaluate_robot(
     return run_episode(prepared, settings)
 
 
-class Evaluator:
-    """Evaluates batches of robots on one terrain with ``threads`` worker threads.
+#: Per-process state of an evaluator worker: (terrain, settings), set by `_init_worker`.
+_worker_context: tuple[Terrain, SimulationSettings] | None = None
 
-    Results come back in input order and are bit-identical for any number of threads.
-    Use as a context manager (or call `close`) to release the threads.
+
+def _init_worker(terrain: Terrain, settings: SimulationSettings) -> None:
+    global _worker_context
+    _worker_context = (terrain, settings)
+
+
+def _evaluate_in_worker(robot: Robot) -> EvaluationResult:
+    assert _worker_context is not None, "evaluator worker used before its initializer ran"
+    return evaluate_robot(robot, *_worker_context)
+
+
+class Evaluator:
+    """Evaluates batches of robots on one terrain with ``threads`` workers.
+
+    One worker evaluates in this process. More workers are separate processes (a forkserver
+    pool, started on first use and reused): MuJoCo releases the GIL while stepping, but the
+    per-tick Python work of several threads still contends for it (measured here: 2 threads
+    1.57×, 2 processes 1.78× one worker). Results come back in input order and are
+    bit-identical for any number of workers. Use as a context manager (or call `close`).
     """
 
     def __init__(
@@ -360,7 +378,7 @@ class Evaluator:
         self.terrain = terrain
         self.settings = SimulationSettings() if settings is None else settings
         self.threads = threads
-        self._pool: ThreadPoolExecutor | None = None
+        self._pool: ProcessPoolExecutor | None = None
 
     def _one(self, robot: Robot) -> EvaluationResult:
         return evaluate_robot(robot, self.terrain, self.settings)
@@ -371,13 +389,18 @@ class Evaluator:
         if self.threads == 1 or len(batch) <= 1:
             return [self._one(r) for r in batch]
         if self._pool is None:
-            self._pool = ThreadPoolExecutor(
-                max_workers=self.threads, thread_name_prefix="evomorph-sim"
+            context = multiprocessing.get_context("forkserver")
+            context.set_forkserver_preload(["evomorph.sim.evaluator"])
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.threads,
+                mp_context=context,
+                initializer=_init_worker,
+                initargs=(self.terrain, self.settings),
             )
-        return list(self._pool.map(self._one, batch))
+        return list(self._pool.map(_evaluate_in_worker, batch))
 
     def close(self) -> None:
-        """Shut the worker threads down."""
+        """Shut the worker processes down."""
         if self._pool is not None:
             self._pool.shutdown()
             self._pool = None

@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from evomorph.body.colors import part_color, rgba
 from evomorph.body.geometry import BodyLayout, layout, overlapping_modules
 from evomorph.body.grid import Body
 from evomorph.body.modules import (
@@ -49,15 +50,6 @@ CLEARANCE_M = 0.02
 BORDER_M = 100.0
 #: Name of the core's MuJoCo body.
 CORE_BODY = "core"
-
-_RGBA = {
-    "core": "0.95 0.80 0.20 1",
-    "brick": "0.20 0.55 0.85 1",
-    "frame": "0.85 0.35 0.25 1",
-    "servo": "0.85 0.35 0.25 1",
-    "rod": "0.30 0.75 0.35 1",
-    "plate": "0.30 0.75 0.35 1",
-}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -208,6 +200,13 @@ def mjcf_xml(
         boxes_of[b.group].append(b)
 
     fr = f'friction="{_f(physics.friction)} 0.005 0.0001"'
+    la_modules = {m.index for m in body.modules if m.type is ModuleType.LINEAR_ACTUATOR}
+    color = {
+        (b.module, b.part): _vec(
+            rgba(part_color(b.part, is_linear_actuator=b.module in la_modules))
+        )
+        for b in lay.boxes
+    }
 
     def emit(g: int, parent_origin: np.ndarray) -> str:
         name = CORE_BODY if g == 0 else f"g{g}"
@@ -236,7 +235,7 @@ def mjcf_xml(
             parts.append(
                 f'<geom name="m{b.module}_{b.part}" type="box" pos="{_vec(c)}" '
                 f'size="{_vec(b.half_size_m)}" mass="{_f(b.mass_kg)}" '
-                f'contype="1" conaffinity="0" condim="3" {fr} rgba="{_RGBA[b.part]}"/>'
+                f'contype="1" conaffinity="0" condim="3" {fr} rgba="{color[b.module, b.part]}"/>'
             )
         for c in children[g]:
             parts.append(emit(c, origin[g]))
@@ -264,7 +263,10 @@ def mjcf_xml(
         '<mujoco model="robot"><compiler angle="radian" autolimits="true"/>'
         f'<option timestep="{_f(physics.timestep_s)}" integrator="{physics.integrator}" '
         f'cone="{physics.cone}" impratio="{_f(physics.impratio)}" '
-        f'gravity="0 0 {_f(physics.gravity_m_s2)}"/>'
+        f'gravity="0 0 {_f(physics.gravity_m_s2)}">'
+        # The BVH midphase only filters geom pairs; off, the results are bit-identical and the
+        # step ~5 % faster for these few-geom bodies (measured in bench/evaluator.py's models).
+        '<flag midphase="disable"/></option>'
         '<visual><global offwidth="1280" offheight="720"/></visual>'
         f"{asset}<worldbody>"
         '<light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>'
