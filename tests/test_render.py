@@ -135,3 +135,29 @@ def test_view_without_display_exits_2(monkeypatch, capsys) -> None:
     assert main(["view", str(WALKER)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "no display" in err
+
+
+@needs_gl
+def test_module_figure_uses_the_renderer_and_falls_back_to_matplotlib(tmp_path: Path) -> None:
+    iio = pytest.importorskip("imageio.v3", reason="the render extra (imageio) is not installed")
+    from evomorph.analysis.figures import plot_modules
+
+    rendered, drawn = tmp_path / "rendered.png", tmp_path / "drawn.png"
+    plot_modules([rendered], renderer="mujoco")
+    plot_modules([drawn], renderer="matplotlib")
+    a, b = iio.imread(rendered), iio.imread(drawn)
+    assert a.shape == b.shape  # same figure layout
+    assert not np.array_equal(a, b)  # but one is MuJoCo's image, the other matplotlib's
+    # The rendered panels have MuJoCo's grey ground behind the robot; matplotlib's are white.
+    centre = a[a.shape[0] // 2, :, :3].astype(int)
+    assert np.mean(np.all(centre > 245, axis=1)) < 0.5
+    plot_modules([tmp_path / "again.png"], renderer="mujoco")
+    assert (tmp_path / "again.png").read_bytes() == rendered.read_bytes()  # reruns: same bytes
+
+
+def test_unknown_renderer_is_an_input_error(tmp_path: Path) -> None:
+    from evomorph.analysis.figures import plot_modules
+    from evomorph.errors import InputError
+
+    with pytest.raises(InputError, match="renderer must be auto, mujoco or matplotlib"):
+        plot_modules([tmp_path / "x.png"], renderer="povray")

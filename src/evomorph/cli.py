@@ -154,13 +154,15 @@ def _figures_best(args: argparse.Namespace) -> None:
 def _figures_environments(args: argparse.Namespace) -> None:
     from evomorph.analysis.figures import plot_environments
 
-    plot_environments([(name, path) for name, path in args.terrain], args.out)
+    plot_environments(
+        [(name, path) for name, path in args.terrain], args.out, renderer=args.renderer
+    )
 
 
 def _figures_modules(args: argparse.Namespace) -> None:
     from evomorph.analysis.figures import plot_modules
 
-    plot_modules(args.out, catalogue=_catalogue_from_args(args))
+    plot_modules(args.out, catalogue=_catalogue_from_args(args), renderer=args.renderer)
 
 
 def _figures_parameters(args: argparse.Namespace) -> None:
@@ -253,8 +255,15 @@ def _add_analysis_parsers(sub) -> None:
     q.add_argument(
         "--terrain", nargs=2, action="append", required=True, metavar=("NAME", "TERRAIN.npz")
     )
+    renderer_help = "MuJoCo's renderer where a GL backend works (auto), always, or never"
+    q.add_argument(
+        "--renderer", choices=("auto", "mujoco", "matplotlib"), default="auto", help=renderer_help
+    )
     q = figure("modules", "the module set", _figures_modules)
     _add_catalogue_args(q)
+    q.add_argument(
+        "--renderer", choices=("auto", "mujoco", "matplotlib"), default="auto", help=renderer_help
+    )
     q = figure(
         "parameters", "the EA-parameter table (figure, Markdown, LaTeX)", _figures_parameters
     )

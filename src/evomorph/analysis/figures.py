@@ -279,14 +279,35 @@ def _shaded_heights(heights_cm: np.ndarray, vmin: float, vmax: float):
     return rgb, cmap, norm
 
 
+def use_renderer(renderer: str) -> bool:
+    """Whether a figure is drawn with MuJoCo's renderer: ``renderer`` is "mujoco" (required),
+    "matplotlib" (never) or "auto" (when a headless GL backend works here)."""
+    from evomorph.sim.gl import gl_available, require_backend
+
+    if renderer == "matplotlib":
+        return False
+    if renderer == "mujoco":
+        require_backend()
+        return True
+    if renderer == "auto":
+        return gl_available()
+    raise InputError(f"renderer must be auto, mujoco or matplotlib, got {renderer!r}")
+
+
 def plot_environments(
-    terrains: Sequence[tuple[str, str | Path]], out: Sequence[str | Path]
+    terrains: Sequence[tuple[str, str | Path]],
+    out: Sequence[str | Path],
+    *,
+    renderer: str = "auto",
 ) -> list[Path]:
     """Each terrain as a map (x, y in m) coloured by height (cm) and hill-shaded, side by
-    side on one colour scale; a plain terrain is drawn at the size of the largest field."""
+    side on one colour scale; a plain terrain is drawn at the size of the largest field.
+    With MuJoCo's renderer (see `use_renderer`) an oblique view of each terrain as simulated,
+    a core at the start and the target line, is added below its map."""
     from evomorph.sim.terrain import load_terrain
 
     paths = check_outputs(out)
+    rendered = use_renderer(renderer)
     if not terrains:
         raise InputError("no terrains to draw")
     loaded = [(name, load_terrain(path)) for name, path in terrains]
@@ -297,8 +318,17 @@ def plot_environments(
         [float(t.spacing_m) * (np.asarray(t.heights_m).shape[1] - 1) for _, t in loaded] + [0.0]
     )
     with _style(), _context():
-        fig = Figure(figsize=(3.4 * len(loaded) + 0.8, 3.6))
-        axes = np.atleast_1d(fig.subplots(1, len(loaded)))
+        rows = 2 if rendered else 1
+        fig = Figure(figsize=(3.4 * len(loaded) + 0.8, 3.6 * rows))
+        grid = np.atleast_2d(fig.subplots(rows, len(loaded), squeeze=False))
+        axes = grid[0]
+        if rendered:
+            from evomorph.sim.render import render_terrain_still
+
+            for ax, (name, terrain) in zip(grid[1], loaded, strict=True):
+                ax.imshow(render_terrain_still(terrain, width=640, height=480))
+                ax.set_axis_off()
+                ax.set_title(f"{name}: as simulated (MuJoCo)", fontsize=8)
         for ax, (name, terrain), heights in zip(axes, loaded, grids, strict=True):
             ny, nx = heights.shape
             if heights.size <= 1:
@@ -338,16 +368,28 @@ def plot_modules(
     *,
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
     include_linear_actuator: bool = True,
+    renderer: str = "auto",
 ) -> list[Path]:
-    """The module set (C, B, A1, A2, LA), each on a core's front face, on one scale."""
+    """The module set (C, B, A1, A2, LA), each on a core's front face, on one scale: rendered
+    by MuJoCo from the simulated models, or drawn with matplotlib (see `use_renderer`)."""
     paths = check_outputs(out)
+    rendered = use_renderer(renderer)
     panels = [
         (t, parse_body(b))
         for t, b in MODULE_PANELS
         if include_linear_actuator or ModuleType.LINEAR_ACTUATOR.value not in json.dumps(b)
     ]
     fig = Figure(figsize=(2.2 * len(panels), 2.4))
-    for i, (title, body) in enumerate(panels):
+    if rendered:
+        from evomorph.sim.render import render_module_set
+
+        images = render_module_set([body for _, body in panels], catalogue=catalogue)
+        for i, ((title, _), image) in enumerate(zip(panels, images, strict=True)):
+            ax = fig.add_subplot(1, len(panels), i + 1)
+            ax.imshow(image)
+            ax.set_axis_off()
+            ax.set_title(title, fontsize=8, pad=2)
+    for i, (title, body) in enumerate(panels if not rendered else ()):
         ax = fig.add_subplot(1, len(panels), i + 1, projection="3d")
         draw_body(ax, body, catalogue, span_m=(0.1, 0.2, 0.06), azim=50.0)
         ax.set_title(title, fontsize=8, pad=0)
