@@ -1,4 +1,4 @@
-"""Synthetic evolution records with the contract's columns (docs/CONTRACTS.md), for analysis
+"""Synthetic evolution records with the contract's columns (docs/architecture.md), for analysis
 tests that must not depend on a real evolution run."""
 
 from __future__ import annotations

@@ -167,8 +167,8 @@ def _figures_modules(args: argparse.Namespace) -> None:
 
 def _figures_parameters(args: argparse.Namespace) -> None:
     from evomorph.analysis.figures import plot_parameter_table
-    from evomorph.analysis.io import write_text_atomic
     from evomorph.analysis.tables import ea_parameter_rows, parameters_latex, parameters_markdown
+    from evomorph.files import write_text_atomic
 
     rows = ea_parameter_rows(
         population_size=args.population_size,

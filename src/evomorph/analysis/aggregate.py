@@ -2,7 +2,7 @@
 per-generation progression of every run.
 
 Input is each run's ``history.parquet`` (one row per individual of each generation's population
-after selection; columns in docs/CONTRACTS.md). Fitness statistics use the finite fitness values
+after selection; columns in docs/architecture.md). Fitness statistics use the finite fitness values
 only (invalid individuals have fitness −inf); descriptor and module-count means are over the
 whole population, as in the paper.
 """

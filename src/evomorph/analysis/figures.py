@@ -8,8 +8,6 @@ Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's s
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,22 +15,17 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import seaborn as sns
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
 
 from evomorph.analysis.stats import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
-from evomorph.body.drawing import draw_bodies, draw_body
+from evomorph.body.drawing import FIGURE_FORMATS, draw_bodies, draw_body, save_figure
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
 
-_FORMATS: dict[str, tuple[str, dict[str, None]]] = {
-    ".png": ("png", {"Software": None}),
-    ".pdf": ("pdf", {"CreationDate": None}),
-}
 DPI = 200
 
 
@@ -50,7 +43,7 @@ def check_outputs(paths: Sequence[str | Path]) -> list[Path]:
         raise InputError("no output file given")
     out = []
     for p in map(Path, paths):
-        if p.suffix.lower() not in _FORMATS:
+        if p.suffix.lower() not in FIGURE_FORMATS:
             raise InputError(f"{p}: unsupported figure format {p.suffix!r}; use .png or .pdf")
         if not p.parent.is_dir():
             raise InputError(f"{p}: the folder {p.parent} does not exist")
@@ -58,22 +51,9 @@ def check_outputs(paths: Sequence[str | Path]) -> list[Path]:
     return out
 
 
-def save_figure(fig: Figure, paths: Sequence[str | Path]) -> list[Path]:
-    """Save ``fig`` to every path (format by suffix), atomically, with fixed metadata."""
-    outs = check_outputs(paths)
-    FigureCanvasAgg(fig)
-    for out in outs:
-        fmt, metadata = _FORMATS[out.suffix.lower()]
-        fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                fig.savefig(handle, format=fmt, dpi=DPI, metadata=metadata)
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, out)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-    return outs
+def save_figures(fig: Figure, paths: Sequence[str | Path]) -> list[Path]:
+    """Save ``fig`` to every path (PNG/PDF by suffix), atomically, with fixed metadata."""
+    return [save_figure(fig, out, dpi=DPI) for out in check_outputs(paths)]
 
 
 def condition_palette(conditions: Sequence[str]) -> dict[str, tuple[float, float, float]]:
@@ -146,7 +126,7 @@ def plot_progression(
             ax.set_title(title)
         ax.legend(frameon=False)
         fig.tight_layout()
-    return save_figure(fig, paths)
+    return save_figures(fig, paths)
 
 
 def plot_descriptor_boxes(
@@ -190,7 +170,7 @@ def plot_descriptor_boxes(
         if title:
             fig.suptitle(title)
         fig.tight_layout()
-    return save_figure(fig, paths)
+    return save_figures(fig, paths)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -347,7 +327,7 @@ def plot_environments(
             ax.plot([0], [0], marker="^", color="k", markersize=5)
         axes[0].set_ylabel("y (m)")
         fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=list(axes), label="height (cm)")
-    return save_figure(fig, paths)
+    return save_figures(fig, paths)
 
 
 #: The module set, each drawn attached to a core's front face for scale.
@@ -394,7 +374,7 @@ def plot_modules(
         draw_body(ax, body, catalogue, span_m=(0.1, 0.2, 0.06), azim=50.0)
         ax.set_title(title, fontsize=8, pad=0)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0.02)
-    return save_figure(fig, paths)
+    return save_figures(fig, paths)
 
 
 def plot_parameter_table(rows: Sequence[tuple[str, str]], out: Sequence[str | Path]) -> list[Path]:
@@ -418,4 +398,4 @@ def plot_parameter_table(rows: Sequence[tuple[str, str]], out: Sequence[str | Pa
         if row == 0:
             cell.set_text_props(fontweight="bold")
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.98)
-    return save_figure(fig, paths)
+    return save_figures(fig, paths)

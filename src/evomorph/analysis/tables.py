@@ -12,9 +12,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from evomorph.analysis.io import write_csv_atomic, write_text_atomic
+from evomorph.analysis.io import write_csv_atomic
 from evomorph.analysis.stats import STATS_COLUMNS, TESTS, is_significant
 from evomorph.errors import InputError
+from evomorph.files import write_text_atomic
 
 TEST_NAMES: dict[str, str] = {
     "signed_rank": "Wilcoxon signed-rank (paired by seed index)",

@@ -8,8 +8,6 @@ rerun writes the same bytes.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -25,9 +23,10 @@ from evomorph.body.grid import Body, place
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode, load_body
 from evomorph.errors import InputError
+from evomorph.files import atomic_output
 
 #: Output formats by file suffix, with metadata that keeps reruns byte-identical.
-_FORMATS: dict[str, tuple[str, dict[str, None]]] = {
+FIGURE_FORMATS: dict[str, tuple[str, dict[str, None]]] = {
     ".png": ("png", {"Software": None}),
     ".pdf": ("pdf", {"CreationDate": None}),
 }
@@ -113,24 +112,17 @@ def draw_body(
         ax.set_axis_off()
 
 
-def _save_atomic(fig: Figure, out_path: str | Path, *, dpi: int) -> Path:
+def save_figure(fig: Figure, out_path: str | Path, *, dpi: int) -> Path:
+    """Save ``fig`` as PNG or PDF (by suffix) atomically, with metadata fixed so that a rerun
+    writes the same bytes."""
     out = Path(out_path)
-    fmt = _FORMATS.get(out.suffix.lower())
+    fmt = FIGURE_FORMATS.get(out.suffix.lower())
     if fmt is None:
-        raise InputError(f"{out}: unsupported drawing format {out.suffix!r}; use .png or .pdf")
-    if not out.parent.is_dir():
-        raise InputError(f"{out}: the folder {out.parent} does not exist")
+        raise InputError(f"{out}: unsupported figure format {out.suffix!r}; use .png or .pdf")
     fmt_name, metadata = fmt
     FigureCanvasAgg(fig)
-    fd, tmp_name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            fig.savefig(handle, format=fmt_name, dpi=dpi, metadata=metadata)
-        os.chmod(tmp_name, 0o644)  # mkstemp creates 0600; a figure is an ordinary output file
-        os.replace(tmp_name, out)
-    except BaseException:
-        Path(tmp_name).unlink(missing_ok=True)
-        raise
+    with atomic_output(out) as handle:
+        fig.savefig(handle, format=fmt_name, dpi=dpi, metadata=metadata)
     return out
 
 
@@ -151,7 +143,7 @@ def draw_body_file(
     ax = fig.add_subplot(projection="3d")
     draw_body(ax, body, catalogue)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=1)
-    return _save_atomic(fig, out_path, dpi=dpi)
+    return save_figure(fig, out_path, dpi=dpi)
 
 
 def draw_bodies(
@@ -187,4 +179,4 @@ def draw_bodies(
         draw_body(ax, body, catalogue, span_m=span)
         ax.set_title(title, fontsize=8, pad=0)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.94, wspace=0.02, hspace=0.1)
-    return _save_atomic(fig, out_path, dpi=dpi)
+    return save_figure(fig, out_path, dpi=dpi)

@@ -37,7 +37,8 @@ from evomorph.errors import InputError
 from evomorph.evolution.records import EVALUATIONS_SCHEMA, HISTORY_SCHEMA, Journal, write_parquet
 from evomorph.evolution.selection import select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
-from evomorph.evolution.state import load_state, new_state_header, write_atomic
+from evomorph.evolution.state import load_state, new_state_header
+from evomorph.files import write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import (
@@ -303,7 +304,7 @@ class _Run:
         text = json.dumps(head, allow_nan=True, separators=(",", ":"))
         population = ",".join(ind.state_json() for ind in self.population)
         text = f'{text[:-1]},"population":[{population}],"best":{self.best.state_json()}}}'
-        write_atomic(self.state_path, text)
+        write_text_atomic(self.state_path, text)
 
     def _individual_from(self, data: Mapping[str, Any]) -> Individual:
         key = int(data["id"])
@@ -366,10 +367,12 @@ class _Run:
             "individuals": [ind.to_dict(exact=False) for ind in self.population],
         }
         final["best"] = self.best.to_dict(exact=False)
-        write_atomic(self.out_dir / "final_population.json", json.dumps(final, indent=1) + "\n")
+        write_text_atomic(
+            self.out_dir / "final_population.json", json.dumps(final, indent=1) + "\n"
+        )
         # best.json is the plain robot JSON that `evomorph simulate` reads.
         best = {"body": self.best.body.to_dict(), "brain": self.best.brain.to_dict()}
-        write_atomic(self.out_dir / "best.json", json.dumps(best, indent=1) + "\n")
+        write_text_atomic(self.out_dir / "best.json", json.dumps(best, indent=1) + "\n")
 
     # -- the loop -------------------------------------------------------------------------
 

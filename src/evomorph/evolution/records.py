@@ -20,6 +20,7 @@ import pyarrow.parquet as pq
 
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
 from evomorph.errors import InputError
+from evomorph.files import atomic_path
 
 _DESCRIPTOR_TYPES = {
     name: pa.int64() if name == "size" else pa.float64() for name in DESCRIPTOR_NAMES
@@ -98,14 +99,13 @@ def write_parquet(rows: Sequence[Sequence[Any]], schema: pa.Schema, path: Path) 
         [pa.array(list(col), type=f.type) for col, f in zip(columns, schema, strict=True)],
         schema=schema,
     )
-    tmp = path.with_name(path.name + ".tmp")
-    pq.write_table(
-        table,
-        tmp,
-        compression="zstd",
-        compression_level=3,
-        use_dictionary=True,
-        write_statistics=True,
-        version="2.6",
-    )
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        pq.write_table(
+            table,
+            tmp,
+            compression="zstd",
+            compression_level=3,
+            use_dictionary=True,
+            write_statistics=True,
+            version="2.6",
+        )

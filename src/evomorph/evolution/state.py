@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from evomorph.errors import InputError
+from evomorph.files import write_text_atomic
 
 STATE_FORMAT = "evomorph-evolve-state"
 STATE_VERSION = 1
@@ -29,19 +29,9 @@ def fingerprint(identity: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a synced temporary file and `os.replace`."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 def save_state(path: Path, state: Mapping[str, Any]) -> None:
     """Write a state (the marker, version and fingerprint are part of ``state``)."""
-    write_atomic(path, json.dumps(state, allow_nan=True, separators=(",", ":")))
+    write_text_atomic(path, json.dumps(state, allow_nan=True, separators=(",", ":")))
 
 
 def new_state_header(identity: Mapping[str, Any]) -> dict[str, Any]:

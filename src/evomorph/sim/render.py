@@ -22,9 +22,8 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -37,6 +36,7 @@ from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
+from evomorph.files import atomic_path
 from evomorph.sim.evaluator import (
     TARGET_DISTANCE_M,
     EvaluationResult,
@@ -492,22 +492,11 @@ def _check_fps(settings: SimulationSettings, view: View) -> None:
         )
 
 
-def _atomic(out: Path, write: Callable[[Path], None]) -> None:
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _write_png(out: Path, image: np.ndarray) -> None:
     import imageio.v3 as iio
 
-    _atomic(out, lambda tmp: iio.imwrite(tmp, image, extension=".png"))
+    with atomic_path(out) as tmp:
+        iio.imwrite(tmp, image, extension=".png")
 
 
 def render_video(
@@ -567,7 +556,8 @@ def render_video(
             finally:
                 writer.close()
 
-    _atomic(path, write)
+    with atomic_path(path) as tmp:
+        write(tmp)
     return RenderResult(
         path=path,
         frames=len(times),

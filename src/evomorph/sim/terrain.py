@@ -29,7 +29,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import zipfile
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
@@ -41,6 +40,7 @@ from numpy.typing import NDArray
 from scipy import ndimage, special
 
 from evomorph.errors import InputError
+from evomorph.files import atomic_output
 
 #: The lattice (m) on which the hills are defined and the statistics are measured.
 LATTICE_M = 0.125
@@ -387,19 +387,6 @@ def _colormap(name: str) -> Any:
     return colormaps[name]
 
 
-def _atomic_write(path: Path, write: Any) -> None:
-    """Call ``write(binary_handle)`` on a temporary file next to ``path``, then rename it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            write(handle)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def png_path(path: str | os.PathLike[str]) -> Path:
     """The hill-shade PNG written next to a terrain file (OUT.npz → OUT.png)."""
     return Path(path).with_suffix(".png")
@@ -420,8 +407,10 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, An
         "metadata": np.array(json.dumps(terrain.metadata())),
         "statistics": np.array(json.dumps(stats)),
     }
-    _atomic_write(out, lambda handle: np.savez_compressed(handle, **arrays))
-    _atomic_write(png_path(out), lambda handle: _hillshade_png(terrain, handle))
+    with atomic_output(out, make_parents=True) as handle:
+        np.savez_compressed(handle, **arrays)
+    with atomic_output(png_path(out), make_parents=True) as handle:
+        _hillshade_png(terrain, handle)
     return stats
 
 
