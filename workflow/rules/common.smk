@@ -218,6 +218,12 @@ def video_outputs():
     return out
 
 
+def built_videos():
+    """The videos and contact sheets that `snakemake videos` has made: `all` keeps them up to
+    date and the report includes them, but `all` never renders them the first time."""
+    return [path for path in video_outputs() if os.path.exists(path)]
+
+
 def condition_populations(wildcards):
     return [run_file(wildcards.condition, s, "final_population.json") for s in seeds()]
 
