@@ -17,7 +17,7 @@ default-resources:
   mem_mb: 2000
   cpus_per_task: 1
 
-# Threads of each evolution job (the evaluator's worker threads; results do not depend on it).
+# CPUs of each evolution job (the evaluator's worker processes; results do not depend on it).
 set-threads:
   evolve_population: 4
 

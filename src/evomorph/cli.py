@@ -608,7 +608,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--terrain", default="plain", help="'plain' or a terrain .npz (default plain)")
     p.add_argument("--seconds", type=float, default=30.0, help="simulated seconds (default 30)")
     p.add_argument("--timestep", type=float, default=None, help="physics step in s")
-    p.add_argument("--threads", type=int, default=1, help="worker threads (default 1)")
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="worker processes (default 1); results do not depend on it",
+    )
     p.add_argument(
         "--random-brain",
         type=int,
@@ -627,7 +632,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out", required=True, metavar="DIR", help="run directory (resumes if it has a state)"
     )
-    p.add_argument("--threads", type=int, default=None, help="worker threads (default: config)")
+    p.add_argument(
+        "--threads", type=int, default=None, help="worker processes (default: the config's threads)"
+    )
     p.add_argument(
         "--terrain",
         default=None,
