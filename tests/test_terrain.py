@@ -194,3 +194,15 @@ def test_cli_rejects_negative_options(tmp_path, capsys, option, value):
 def test_cli_rough_needs_a_seed(tmp_path, capsys):
     assert main(["terrain", "--kind", "rough", str(tmp_path / "t.npz")]) == 2
     assert "--seed" in capsys.readouterr().err
+
+
+def test_terrain_from_argument_takes_plain_or_a_file(tmp_path) -> None:
+    from evomorph.sim.terrain import terrain_from_argument
+
+    assert terrain_from_argument("plain").kind == "plain"
+    path = tmp_path / "rough.npz"
+    save_terrain(rough_terrain(seed=3, size_m=2.0), path)
+    loaded = terrain_from_argument(str(path))
+    assert loaded.kind == "rough" and loaded.seed == 3
+    with pytest.raises(InputError, match="unknown terrain 'hills'"):
+        terrain_from_argument("hills")

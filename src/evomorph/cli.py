@@ -280,11 +280,11 @@ def _add_analysis_parsers(sub) -> None:
 
 def _simulate(args: argparse.Namespace) -> None:
     import time
-    from pathlib import Path
 
     import numpy as np
 
     from evomorph.sim.evaluator import Evaluator, SimulationSettings, load_robot
+    from evomorph.sim.terrain import terrain_from_argument
 
     if args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")
@@ -292,18 +292,7 @@ def _simulate(args: argparse.Namespace) -> None:
         seconds=args.seconds,
         **({} if args.timestep is None else {"timestep_s": args.timestep}),
     )
-    if args.terrain == "plain":
-        from evomorph.sim.terrain import plain_terrain
-
-        terrain = plain_terrain()
-    else:
-        if not Path(args.terrain).is_file():
-            raise InputError(
-                f"unknown terrain {args.terrain!r}: give 'plain' or the path of a terrain .npz"
-            )
-        from evomorph.sim.terrain import load_terrain
-
-        terrain = load_terrain(args.terrain)
+    terrain = terrain_from_argument(args.terrain)
     rng = None if args.random_brain is None else np.random.default_rng(args.random_brain)
     robots = [load_robot(path, rng=rng) for path in args.robots]
     start = time.perf_counter()
@@ -327,36 +316,17 @@ def _evolve(args: argparse.Namespace) -> None:
     import logging
 
     from evomorph.config import load_study_config
-    from evomorph.evolution.settings import EvolutionSettings
     from evomorph.evolution.simulated import evolve_simulated
-    from evomorph.sim.terrain import load_terrain, plain_terrain, rough_terrain
+    from evomorph.sim.terrain import load_terrain
 
     study = load_study_config(args.config)
     condition = study.condition(args.condition)
     threads = study.threads if args.threads is None else args.threads
     if threads < 1:
         raise InputError(f"--threads must be >= 1, got {threads}")
-    if args.seed < 0:
-        raise InputError(f"--seed must be >= 0, got {args.seed}")
-    if args.terrain is not None:
-        terrain = load_terrain(args.terrain)
-    else:
-        tc = study.terrains[condition.terrain]
-        if tc.kind == "plain":
-            terrain = plain_terrain()
-        else:
-            terrain = rough_terrain(
-                size_m=tc.size_m, roughness=tc.roughness, seed=tc.seed, spacing_m=tc.spacing_m
-            )
-    ev = study.evolution
-    settings = EvolutionSettings(
-        population_size=ev.population_size,
-        offspring_size=ev.offspring_size,
-        generations=ev.generations,
-        seed=args.seed,
-        crossover=ev.crossover,
-        initial_mutations=ev.initial_mutations,
-        modules=condition.modules,
+    settings = study.evolution_settings(condition.name, args.seed)
+    terrain = (
+        load_terrain(args.terrain) if args.terrain is not None else study.terrain_of(condition.name)
     )
     logging.basicConfig(
         level=logging.INFO, stream=sys.stderr, format="%(asctime)s %(name)s: %(message)s"
@@ -399,39 +369,26 @@ def _render_inputs(args: argparse.Namespace):
     """(terrain, simulation settings) of ``render``/``view``: from --config/--condition (the
     evaluator's settings of that condition) or the defaults with --la-* overrides."""
     import dataclasses
-    from pathlib import Path
 
     from evomorph.sim.evaluator import SimulationSettings
-    from evomorph.sim.terrain import load_terrain, plain_terrain, rough_terrain
+    from evomorph.sim.terrain import terrain_from_argument
 
     if (args.config is None) != (args.condition is None):
         raise InputError("--config and --condition go together")
-    terrain = None
     if args.config is not None:
         from evomorph.config import load_study_config
 
         study = load_study_config(args.config)
-        settings = study.simulation_settings(study.condition(args.condition).name)
-        if args.terrain is None:
-            tc = study.terrains[study.condition(args.condition).terrain]
-            if tc.kind == "plain":
-                terrain = plain_terrain()
-            else:
-                terrain = rough_terrain(
-                    size_m=tc.size_m, roughness=tc.roughness, seed=tc.seed, spacing_m=tc.spacing_m
-                )
+        condition = study.condition(args.condition).name
+        settings = study.simulation_settings(condition)
+        terrain = (
+            study.terrain_of(condition)
+            if args.terrain is None
+            else terrain_from_argument(args.terrain)
+        )
     else:
         settings = SimulationSettings(catalogue=_catalogue_from_args(args))
-    if terrain is None:
-        name = args.terrain or "plain"
-        if name == "plain":
-            terrain = plain_terrain()
-        elif Path(name).is_file():
-            terrain = load_terrain(name)
-        else:
-            raise InputError(
-                f"unknown terrain {name!r}: give 'plain' or the path of a terrain .npz"
-            )
+        terrain = terrain_from_argument(args.terrain or "plain")
     if args.seconds is not None:
         settings = dataclasses.replace(settings, seconds=args.seconds)
     return terrain, settings

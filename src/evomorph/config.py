@@ -22,7 +22,9 @@ from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.errors import InputError
 
 if TYPE_CHECKING:
+    from evomorph.evolution.settings import EvolutionSettings
     from evomorph.sim.evaluator import SimulationSettings
+    from evomorph.sim.terrain import Terrain
 
 
 @cache
@@ -82,6 +84,16 @@ class TerrainConfig:
     roughness: float
     spacing_m: float
     seed: int
+
+    def build(self) -> Terrain:
+        """The terrain this entry describes (a rough one is generated from its seed)."""
+        from evomorph.sim.terrain import plain_terrain, rough_terrain
+
+        if self.kind == "plain":
+            return plain_terrain()
+        return rough_terrain(
+            size_m=self.size_m, roughness=self.roughness, seed=self.seed, spacing_m=self.spacing_m
+        )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -157,6 +169,27 @@ class StudyConfig:
                 f"unknown condition {name!r}; the config defines: {', '.join(self.conditions)}"
             )
         return self.conditions[name]
+
+    def evolution_settings(self, condition: str, seed: int) -> EvolutionSettings:
+        """The EA's settings for one run (condition, seed)."""
+        from evomorph.evolution.settings import EvolutionSettings
+
+        if seed < 0:
+            raise InputError(f"the run seed must be >= 0, got {seed}")
+        ev = self.evolution
+        return EvolutionSettings(
+            population_size=ev.population_size,
+            offspring_size=ev.offspring_size,
+            generations=ev.generations,
+            seed=seed,
+            crossover=ev.crossover,
+            initial_mutations=ev.initial_mutations,
+            modules=self.condition(condition).modules,
+        )
+
+    def terrain_of(self, condition: str) -> Terrain:
+        """The terrain of one condition, built from its config entry."""
+        return self.terrains[self.condition(condition).terrain].build()
 
     def simulation_settings(self, condition: str) -> SimulationSettings:
         """The evaluator's settings for one condition (its module catalogue included)."""

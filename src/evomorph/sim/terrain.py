@@ -450,3 +450,12 @@ def load_terrain(path: str | os.PathLike[str]) -> Terrain:
         raise InputError(f"terrain file {src}: {exc}") from None
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"terrain file {src}: bad metadata ({exc})") from None
+
+
+def terrain_from_argument(text: str) -> Terrain:
+    """The terrain named on a command line: ``plain`` or the path of a terrain .npz."""
+    if text == "plain":
+        return plain_terrain()
+    if not Path(text).is_file():
+        raise InputError(f"unknown terrain {text!r}: give 'plain' or the path of a terrain .npz")
+    return load_terrain(text)

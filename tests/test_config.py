@@ -1,0 +1,110 @@
+"""The study config: defaults from the schema, errors that name the key, typed settings."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from evomorph.body.modules import ModuleType
+from evomorph.config import load_study_config, study_config_from_dict
+from evomorph.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def minimal(**extra):
+    data = {
+        "seeds": [1, 2],
+        "terrains": {"plain": {"kind": "plain"}, "hills": {"kind": "rough", "size_m": 2.0}},
+        "conditions": {
+            "a": {"terrain": "plain"},
+            "b": {
+                "terrain": "hills",
+                "modules": ["brick", "hinge", "linear_actuator"],
+                "linear_actuator": {"force_n": 2.0, "stroke_m": 0.1, "length_m": 0.12},
+            },
+        },
+        "experiments": {"e": {"conditions": ["a", "b"]}},
+    }
+    data.update(extra)
+    return data
+
+
+def test_defaults_are_the_papers_values() -> None:
+    study = study_config_from_dict(minimal())
+    assert (study.evolution.population_size, study.evolution.offspring_size) == (100, 50)
+    assert study.evolution.generations == 300 and study.evolution.crossover
+    assert study.simulation.seconds == 30.0 and study.simulation.timestep_s == 0.005
+    assert math.isclose(study.simulation.target_angle_rad, math.pi / 3)
+    assert study.conditions["a"].modules == (ModuleType.BRICK, ModuleType.HINGE)
+    assert study.experiments["e"].headline == "signed_rank"
+
+
+def test_condition_overrides_reach_the_simulation_settings() -> None:
+    study = study_config_from_dict(minimal())
+    la = study.simulation_settings("b").catalogue.linear_actuator
+    assert (la.max_force_n, la.stroke_m, la.length_m) == (2.0, 0.1, 0.12)
+    assert study.simulation_settings("a").catalogue.linear_actuator.max_force_n == 0.17658
+    assert study.conditions["b"].allows_linear_actuator
+    assert not study.conditions["a"].allows_linear_actuator
+
+
+def test_run_settings_and_terrains_come_from_the_config() -> None:
+    study = study_config_from_dict(minimal())
+    run = study.evolution_settings("b", seed=7)
+    assert run.seed == 7 and ModuleType.LINEAR_ACTUATOR in run.modules
+    hills = study.terrain_of("b")
+    assert hills.kind == "rough" and hills.size_m == 2.0 and hills.seed == 1
+    assert study.terrain_of("a").kind == "plain"
+    with pytest.raises(InputError, match="unknown condition 'c'"):
+        study.evolution_settings("c", seed=1)
+    with pytest.raises(InputError, match="seed must be >= 0"):
+        study.evolution_settings("a", seed=-1)
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        ({"evolution": {"population_size": "many"}}, "config key evolution.population_size"),
+        ({"evolution": {"generatons": 3}}, "config key evolution: unknown key"),
+        ({"seeds": []}, "config key seeds"),
+        ({"simulation": {"timestep_s": -0.01}}, "config key simulation.timestep_s"),
+    ],
+)
+def test_bad_values_name_the_key(change, key) -> None:
+    with pytest.raises(InputError, match=key.replace(".", r"\.")):
+        study_config_from_dict(minimal(**change))
+
+
+def test_cross_references_are_checked() -> None:
+    data = minimal()
+    data["conditions"]["a"]["terrain"] = "moon"
+    with pytest.raises(InputError, match="conditions.a.terrain: unknown terrain 'moon'"):
+        study_config_from_dict(data)
+    data = minimal(experiments={"e": {"conditions": ["a", "z"]}})
+    with pytest.raises(InputError, match=r"experiments.e.conditions\[1\]: unknown condition"):
+        study_config_from_dict(data)
+    data = minimal()
+    data["conditions"]["a"]["modules"] = ["wheel"]
+    with pytest.raises(InputError, match=r"conditions.a.modules\[0\]: 'wheel' is not one of"):
+        study_config_from_dict(data)
+
+
+def test_the_shipped_configs_validate() -> None:
+    default = load_study_config(ROOT / "config/config.yaml")
+    paper = load_study_config(ROOT / "config/paper.yaml")
+    assert len(default.seeds) >= 6
+    assert len(paper.seeds) == 20 and paper.evolution.population_size == 100
+    assert paper.evolution.offspring_size == 50 and paper.evolution.generations == 300
+    assert len(paper.experiments) == 3
+
+
+def test_unreadable_and_malformed_files_name_the_file(tmp_path) -> None:
+    with pytest.raises(InputError, match="nope.yaml: cannot read config"):
+        load_study_config(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("seeds: [1,\n")
+    with pytest.raises(InputError, match="bad.yaml: malformed YAML"):
+        load_study_config(bad)
