@@ -8,7 +8,8 @@ CPG, control loop, scoring: everything) and bare ``mj_step(m, d, nstep)`` of the
 models (no control, no Python loop), and reports
 
 * ``T_evals_per_s_1``, ``T_evals_per_s_2``, ``T_raw_evals_per_s_1``;
-* ``T_ratio_to_raw`` = evaluator 1 worker / raw 1 worker; ``T_scaling`` = 2 workers / 1;
+* ``T_ratio_to_raw`` = evaluator 1 worker / raw 1 worker; ``T_scaling`` = 2 workers / 1 (1 and 2
+  workers are timed back to back in each repeat, so drifts in what the host leaves hit both);
 * ``two_process_probe``: throughput per process of two busy processes relative to one (≈1 on
   two free cores; lower when the host takes the second core, which caps any scaling);
 * ``paper_study_hours``: 906,000 evaluations split 2:1 plain:rough at the 2-worker rates;
@@ -20,7 +21,7 @@ models (no control, no Python loop), and reports
   controls from a minimal loop: the evaluator's own overhead, separated from the extra physics
   cost of robots that move (raw stepping leaves them resting).
 
-Rates are the best of ``--repeats`` (default 3) runs (less sensitive to other load on the machine).
+Rates are the best of ``--repeats`` (default 5) runs (less sensitive to other load on the machine).
 """
 
 from __future__ import annotations
@@ -58,17 +59,32 @@ def bench_robots(n: int = 20, *, seed: int = SEED) -> list[Robot]:
     return robots
 
 
-def _evaluator_rate(terrain, settings, robots, threads: int, repeats: int) -> tuple[float, float]:
-    """(best wall-clock rate, best CPU-time rate of this thread; the latter only for 1 worker)."""
-    best = best_cpu = 0.0
-    with Evaluator(terrain, settings, threads=threads) as ev:
+def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float]:
+    """Evaluator on 1 and on 2 workers and raw stepping, measured back to back in each repeat
+    (so that a change in what the host leaves us hits all three alike), the 2-worker pool
+    started before timing. Returns the best wall-clock rates, the best 1-worker CPU-time rate
+    and the best raw rates (wall, CPU)."""
+    best = {"one": 0.0, "two": 0.0, "one_cpu": 0.0, "raw": 0.0, "raw_cpu": 0.0}
+    with (
+        Evaluator(terrain, settings, threads=1) as one,
+        Evaluator(terrain, settings, threads=2) as two,
+    ):
+        two.evaluate(robots[:2])  # start the worker processes
         for _ in range(repeats):
             t0, c0 = time.perf_counter(), time.thread_time()
-            results = ev.evaluate(robots)
-            best = max(best, len(robots) / (time.perf_counter() - t0))
-            best_cpu = max(best_cpu, len(robots) / max(time.thread_time() - c0, 1e-9))
+            results = one.evaluate(robots)
+            rate_one = len(robots) / (time.perf_counter() - t0)
+            best["one_cpu"] = max(best["one_cpu"], len(robots) / (time.thread_time() - c0))
+            t0 = time.perf_counter()
+            results_two = two.evaluate(robots)
+            rate_two = len(robots) / (time.perf_counter() - t0)
+            best["one"] = max(best["one"], rate_one)
+            best["two"] = max(best["two"], rate_two)
+            raw, raw_cpu = _raw_rate(terrain, settings, robots, 1)
+            best["raw"], best["raw_cpu"] = max(best["raw"], raw), max(best["raw_cpu"], raw_cpu)
     assert all(r.valid for r in results), [r.reason for r in results if not r.valid]
-    return best, best_cpu
+    assert [r.fitness for r in results] == [r.fitness for r in results_two]
+    return best
 
 
 def _raw_rate(terrain, settings, robots, repeats: int) -> tuple[float, float]:
@@ -127,7 +143,7 @@ def two_process_probe(seconds: float = 2.0) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print only the JSON object")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--robots", type=int, default=20)
     parser.add_argument("--seconds", type=float, default=30.0)
     args = parser.parse_args()
@@ -147,9 +163,9 @@ def main() -> None:
     }
     terrains = {"plain": plain_terrain(), "rough": rough_terrain(seed=1)}
     for name, terrain in terrains.items():
-        one, one_cpu = _evaluator_rate(terrain, settings, robots, 1, args.repeats)
-        two, _ = _evaluator_rate(terrain, settings, robots, 2, args.repeats)
-        raw, raw_cpu = _raw_rate(terrain, settings, robots, args.repeats)
+        rates = _evaluator_rates(terrain, settings, robots, args.repeats)
+        one, two, one_cpu = rates["one"], rates["two"], rates["one_cpu"]
+        raw, raw_cpu = rates["raw"], rates["raw_cpu"]
         controlled_cpu = _controlled_rate(terrain, settings, robots, args.repeats)
         out[f"{name}_evals_per_s_1"] = round(one, 3)
         out[f"{name}_evals_per_s_2"] = round(two, 3)

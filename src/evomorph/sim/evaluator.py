@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import math
 import multiprocessing
+import sys
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -360,11 +361,20 @@ def _evaluate_in_worker(robot: Robot) -> EvaluationResult:
     return evaluate_robot(robot, *_worker_context)
 
 
+def _worker_context_method() -> multiprocessing.context.BaseContext:
+    """fork where there is one (Linux, macOS is excluded by CPython's own advice): workers start
+    in milliseconds and do not re-import the caller's ``__main__``, so a script without an
+    ``if __name__ == "__main__"`` guard still works; spawn elsewhere."""
+    if sys.platform.startswith("linux"):
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")
+
+
 class Evaluator:
     """Evaluates batches of robots on one terrain with ``threads`` workers.
 
-    One worker evaluates in this process. More workers are separate processes (a forkserver
-    pool, started on first use and reused): MuJoCo releases the GIL while stepping, but the
+    One worker evaluates in this process. More workers are separate processes (a pool forked
+    on first use and reused): MuJoCo releases the GIL while stepping, but the
     per-tick Python work of several threads still contends for it (measured here: 2 threads
     1.57×, 2 processes 1.78× one worker). Results come back in input order and are
     bit-identical for any number of workers. Use as a context manager (or call `close`).
@@ -389,11 +399,9 @@ class Evaluator:
         if self.threads == 1 or len(batch) <= 1:
             return [self._one(r) for r in batch]
         if self._pool is None:
-            context = multiprocessing.get_context("forkserver")
-            context.set_forkserver_preload(["evomorph.sim.evaluator"])
             self._pool = ProcessPoolExecutor(
                 max_workers=self.threads,
-                mp_context=context,
+                mp_context=_worker_context_method(),
                 initializer=_init_worker,
                 initargs=(self.terrain, self.settings),
             )
