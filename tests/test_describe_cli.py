@@ -140,8 +140,7 @@ def test_describe_rejects_bad_input(tmp_path, name):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith("evomorph describe: error: ")
-    if name != "grid_collision":  # parse errors also name the file; placement errors don't
-        assert path in lines[0]
+    assert path in lines[0]  # every error names the file, grid collisions included
     for needle in needles:
         assert needle in lines[0]
 

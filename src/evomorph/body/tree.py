@@ -131,13 +131,17 @@ def loads_body(text: str) -> BodyNode:
 
 
 def load_body(path: str | Path) -> BodyNode:
-    """A body tree from a JSON file; errors name the file."""
+    """A body tree from a JSON file, checked on the grid too; errors name the file."""
+    from evomorph.body.grid import place  # grid builds on this module
+
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
         raise BodyError(f"{path}: cannot read: {exc.strerror}") from None
     try:
-        return loads_body(text)
+        tree = loads_body(text)
+        place(tree)  # two modules in one grid cell
     except BodyError as exc:
         raise BodyError(f"{path}: {exc}") from None
+    return tree
