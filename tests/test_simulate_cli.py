@@ -121,3 +121,36 @@ def test_console_script_exit_status(files) -> None:
         check=False,
     )
     assert proc.returncode == 2 and "malformed JSON" in proc.stderr
+
+
+def test_config_and_condition_simulate_as_the_condition_does(files, capsys, tmp_path) -> None:
+    """A run's robot replays under its condition's physics: the LA force override of the
+    condition reaches `simulate` (as --la-force does), and it changes the outcome."""
+    config = tmp_path / "study.yaml"
+    config.write_text(
+        json.dumps(
+            {
+                "seeds": [1],
+                "terrains": {"plain": {"kind": "plain"}},
+                "conditions": {
+                    "strong": {
+                        "terrain": "plain",
+                        "modules": ["brick", "hinge", "linear_actuator"],
+                        "linear_actuator": {"force_n": 2.0},
+                    }
+                },
+                "experiments": {},
+                "simulation": {"seconds": 3.0},
+            }
+        )
+    )
+    _, by_condition, _ = _run(
+        [files["robot"], "--config", str(config), "--condition", "strong"], capsys
+    )
+    _, by_flag, _ = _run([files["robot"], "--la-force", "2.0", "--seconds", "3"], capsys)
+    _, default, _ = _run([files["robot"], "--seconds", "3"], capsys)
+    assert by_condition[0]["end"] == by_flag[0]["end"]  # same physics, bit for bit
+    assert by_condition[0]["end"] != default[0]["end"]  # the reference LA moves differently
+    code = main(["simulate", files["robot"], "--config", str(config)])
+    assert code == 2
+    assert "--config and --condition go together" in capsys.readouterr().err

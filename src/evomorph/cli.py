@@ -283,16 +283,11 @@ def _simulate(args: argparse.Namespace) -> None:
 
     import numpy as np
 
-    from evomorph.sim.evaluator import Evaluator, SimulationSettings, load_robot
-    from evomorph.sim.terrain import terrain_from_argument
+    from evomorph.sim.evaluator import Evaluator, load_robot
 
     if args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")
-    settings = SimulationSettings(
-        seconds=args.seconds,
-        **({} if args.timestep is None else {"timestep_s": args.timestep}),
-    )
-    terrain = terrain_from_argument(args.terrain)
+    terrain, settings = _simulation_inputs(args)
     rng = None if args.random_brain is None else np.random.default_rng(args.random_brain)
     robots = [load_robot(path, rng=rng) for path in args.robots]
     start = time.perf_counter()
@@ -365,9 +360,10 @@ def _terrain(args: argparse.Namespace) -> None:
 # --- render and view (MuJoCo's renderer, headless; docs/rendering.md) -------------------------
 
 
-def _render_inputs(args: argparse.Namespace):
-    """(terrain, simulation settings) of ``render``/``view``: from --config/--condition (the
-    evaluator's settings of that condition) or the defaults with --la-* overrides."""
+def _simulation_inputs(args: argparse.Namespace):
+    """(terrain, simulation settings) of ``simulate``, ``render`` and ``view``: from
+    --config/--condition (exactly as that condition's runs were simulated) or the defaults with
+    --la-* overrides; then --terrain, --seconds and --timestep where given."""
     import dataclasses
 
     from evomorph.sim.evaluator import SimulationSettings
@@ -391,6 +387,8 @@ def _render_inputs(args: argparse.Namespace):
         terrain = terrain_from_argument(args.terrain or "plain")
     if args.seconds is not None:
         settings = dataclasses.replace(settings, seconds=args.seconds)
+    if getattr(args, "timestep", None) is not None:
+        settings = dataclasses.replace(settings, timestep_s=args.timestep)
     return terrain, settings
 
 
@@ -420,7 +418,7 @@ def _render(args: argparse.Namespace) -> None:
     from evomorph.sim import render
 
     width, height = render.parse_size(args.size)
-    terrain, settings = _render_inputs(args)
+    terrain, settings = _simulation_inputs(args)
     ranked = render.rank(render.load_ranked_robots(sources))
     if args.sheet is not None:
         if suffix != ".png":
@@ -467,7 +465,7 @@ def _view(args: argparse.Namespace) -> None:
     problem = render.display_problem()
     if problem is not None:
         raise InputError(problem)
-    terrain, settings = _render_inputs(args)
+    terrain, settings = _simulation_inputs(args)
     ranked = render.load_ranked_robots([args.robot])
     result = render.view_robot(ranked[0].robot, terrain, settings=settings)
     if result is not None:
@@ -562,9 +560,20 @@ def build_parser() -> argparse.ArgumentParser:
         "simulate", help="simulate robots (body or {body, brain} JSON) and print their fitness"
     )
     p.add_argument("robots", nargs="+", metavar="ROBOT.json")
-    p.add_argument("--terrain", default="plain", help="'plain' or a terrain .npz (default plain)")
-    p.add_argument("--seconds", type=float, default=30.0, help="simulated seconds (default 30)")
+    p.add_argument(
+        "--terrain",
+        default=None,
+        help="'plain' or a terrain .npz (default: the condition's with --config, else plain)",
+    )
+    p.add_argument("--seconds", type=float, default=None, help="simulated seconds (default 30)")
     p.add_argument("--timestep", type=float, default=None, help="physics step in s")
+    p.add_argument(
+        "--config", default=None, metavar="CONFIG.yaml", help="simulate as this study does..."
+    )
+    p.add_argument(
+        "--condition", default=None, metavar="NAME", help="...for this condition (with --config)"
+    )
+    _add_catalogue_args(p)
     p.add_argument(
         "--threads",
         type=int,
