@@ -712,6 +712,7 @@ def render_module_set(
         elevation_deg=-30.0,
         decorations=False,
         time_label=False,
+        shadows=False,  # at close range the shadow map repeats the robot's shadow at its edge
     )
     images = []
     for tree in bodies:
