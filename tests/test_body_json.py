@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from named_bodies import GRID_COLLISION
 
 from evomorph.body.grid import place
 from evomorph.body.modules import ModuleType
@@ -213,16 +214,7 @@ def test_load_body_names_the_file(tmp_path):
 
 def test_grid_collision_is_found_when_placing():
     # parsing accepts it (a valid tree); placing finds two modules in cell (1, 0, 0)
-    data = {
-        "type": "core",
-        "children": {
-            "front": {
-                "type": "brick",
-                "children": {"right": {"type": "brick", "children": {"right": {"type": "brick"}}}},
-            },
-            "right": {"type": "brick"},
-        },
-    }
+    data = GRID_COLLISION
     tree = parse_body(data)
     with pytest.raises(BodyError, match=r"children\.front\.children\.right\.children\.right"):
         place(tree)

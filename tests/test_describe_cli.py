@@ -9,17 +9,13 @@ import sys
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from named_bodies import GRID_COLLISION, SPIDER
 
 from evomorph.body.colors import PART_COLORS
 from evomorph.body.drawing import draw_bodies, draw_body
 from evomorph.body.tree import parse_body
 from evomorph.errors import InputError
 
-SIDES = ("front", "right", "back", "left")
-SPIDER = {
-    "type": "core",
-    "children": {s: {"type": "hinge", "children": {"front": {"type": "brick"}}} for s in SIDES},
-}
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -112,18 +108,7 @@ BAD_INPUTS = {
     ),
     "too_many_modules": (_eleven_bricks(), ["11 modules", "at most 10"]),
     "grid_collision": (
-        {
-            "type": "core",
-            "children": {
-                "front": {
-                    "type": "brick",
-                    "children": {
-                        "right": {"type": "brick", "children": {"right": {"type": "brick"}}}
-                    },
-                },
-                "right": {"type": "brick"},
-            },
-        },
+        GRID_COLLISION,
         ["children.front.children.right.children.right", "(1, 0, 0)"],
     ),
     "malformed_json": ('{"type": "core", "children": {', ["malformed JSON", "line 1"]),

@@ -9,6 +9,7 @@ Grid convention: core at (0,0,0), F=+y, U=+z, R=F×U=+x.
 from __future__ import annotations
 
 import pytest
+from named_bodies import PLUS, SPIDER, WITH_LINEAR_ACTUATORS
 
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES, describe, max_limbs
 from evomorph.body.grid import place
@@ -60,19 +61,6 @@ SNAKE = {
     },
 }
 
-PLUS = {
-    "type": "core",
-    "children": {s: {"type": "brick"} for s in ("front", "right", "back", "left")},
-}
-
-SPIDER = {
-    "type": "core",
-    "children": {
-        s: {"type": "hinge", "children": {"front": {"type": "brick"}}}
-        for s in ("front", "right", "back", "left")
-    },
-}
-
 # A brick at 90 in the core's front: cell (0,1,0), F=+y, U=F×U=+x, R=F×U=(0,1,0)×(1,0,0)=−z.
 # Its right slot (R) points down, its left slot (−R) up. Cells: core (0,0,0), B1 (0,1,0),
 # front brick (0,2,0), right brick (0,1,−1), left hinge (0,1,1) with F=+z, U=+x,
@@ -89,25 +77,6 @@ ROTATED_BRICK = {
                 "left": {"type": "hinge", "children": {"front": {"type": "brick"}}},
             },
         }
-    },
-}
-
-# Core with: front LA → brick (0,1,0),(0,2,0); back LA (0,−1,0); left hinge(90) → LA → brick
-# (−1,0,0),(−2,0,0),(−3,0,0); right brick (1,0,0). The left hinge: F=−x, U=F×U=(−1,0,0)×(0,0,1)
-# =+y, R=F×U=(−1,0,0)×(0,1,0)=−z → vertical → A2.
-WITH_LINEAR_ACTUATORS = {
-    "type": "core",
-    "children": {
-        "front": {"type": "linear_actuator", "children": {"front": {"type": "brick"}}},
-        "right": {"type": "brick"},
-        "back": {"type": "linear_actuator"},
-        "left": {
-            "type": "hinge",
-            "orientation": 90,
-            "children": {
-                "front": {"type": "linear_actuator", "children": {"front": {"type": "brick"}}}
-            },
-        },
     },
 }
 

@@ -9,33 +9,13 @@ brick 0.041 × 0.041 × 0.0355; hinge frame 0.022 × 0.03575 × 0.010, servo 0.0
 from __future__ import annotations
 
 import pytest
+from named_bodies import PLUS, SPIDER, WITH_LINEAR_ACTUATORS
 
 from evomorph.body.geometry import layout, overlapping_modules
 from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE
 from evomorph.body.tree import parse_body
 
-SIDES = ("front", "right", "back", "left")
-PLUS = {"type": "core", "children": {s: {"type": "brick"} for s in SIDES}}
-SPIDER = {
-    "type": "core",
-    "children": {s: {"type": "hinge", "children": {"front": {"type": "brick"}}} for s in SIDES},
-}
-WITH_LINEAR_ACTUATORS = {
-    "type": "core",
-    "children": {
-        "front": {"type": "linear_actuator", "children": {"front": {"type": "brick"}}},
-        "right": {"type": "brick"},
-        "back": {"type": "linear_actuator"},
-        "left": {
-            "type": "hinge",
-            "orientation": 90,
-            "children": {
-                "front": {"type": "linear_actuator", "children": {"front": {"type": "brick"}}}
-            },
-        },
-    },
-}
 # front brick (0,1,0) → its right brick (1,1,0) → its right brick (1,0,0): a free grid cell (the
 # core's right slot is empty), but physically that brick sits in the core's corner: the brick at
 # (1,1,0) spans x 0.0205..0.0615, y 0.0445..0.0855; its right face is at y = 0.0445, so the next

@@ -8,6 +8,7 @@ worked out by hand with (a×b) = (a_y b_z − a_z b_y, a_z b_x − a_x b_z, a_x 
 from __future__ import annotations
 
 import pytest
+from named_bodies import GRID_COLLISION
 
 from evomorph.body.grid import mirror_left_right, place
 from evomorph.body.modules import ModuleType
@@ -205,16 +206,7 @@ def test_hinge_under_rotated_brick(slot, orientation, expected):
 def test_grid_collision_names_the_path():
     # front brick (0,1,0) → its right brick (1,1,0) (F=+x, R=−y) → its right brick (1,0,0),
     # the cell of the core's right brick (placed first, breadth first)
-    data = {
-        "type": "core",
-        "children": {
-            "front": {
-                "type": "brick",
-                "children": {"right": {"type": "brick", "children": {"right": {"type": "brick"}}}},
-            },
-            "right": {"type": "brick"},
-        },
-    }
+    data = GRID_COLLISION
     with pytest.raises(BodyError) as err:
         _place(data)
     message = str(err.value)
