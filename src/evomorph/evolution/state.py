@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 from evomorph.errors import InputError
-from evomorph.files import write_text_atomic
 
 STATE_FORMAT = "evomorph-evolve-state"
 STATE_VERSION = 1
@@ -27,11 +26,6 @@ def fingerprint(identity: Mapping[str, Any]) -> str:
     """SHA-256 of the canonical JSON of a run's identity."""
     text = json.dumps(identity, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(text.encode()).hexdigest()
-
-
-def save_state(path: Path, state: Mapping[str, Any]) -> None:
-    """Write a state (the marker, version and fingerprint are part of ``state``)."""
-    write_text_atomic(path, json.dumps(state, allow_nan=True, separators=(",", ":")))
 
 
 def new_state_header(identity: Mapping[str, Any]) -> dict[str, Any]:

@@ -33,7 +33,7 @@ from evomorph.body.geometry import layout
 from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue
 from evomorph.body.tree import BodyError, BodyNode
-from evomorph.brain.cpg import STEERING_EXPONENT, control_ticks, cpg_outputs
+from evomorph.brain.cpg import control_ticks, cpg_outputs, heading_error, steering_factor
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
 from evomorph.fitness import directed_locomotion, path_length_m
@@ -274,8 +274,6 @@ def run_episode(
     beta = settings.target_angle_rad
     target_x = TARGET_DISTANCE_M * math.cos(beta) + float(qpos[a])
     target_y = TARGET_DISTANCE_M * math.sin(beta) + float(qpos[a + 1])
-    pi = math.pi
-    atan2 = math.atan2
     step = mujoco.mj_step
     multiply, subtract = np.multiply, np.subtract
     pose = qpos[a : a + 7]  # views into the MjData buffers, made once
@@ -296,9 +294,8 @@ def run_episode(
                 px, py, _, qw, qx, qy, qz = pose.tolist()  # Python floats: cheaper arithmetic
                 fx = 2.0 * (qx * qy - qw * qz)  # core forward (+y body axis) in world XY
                 fy = 1.0 - 2.0 * (qx * qx + qz * qz)
-                tx, ty = target_x - px, target_y - py
-                theta = atan2(fx * ty - fy * tx, fx * tx + fy * ty)  # > 0: target to the left
-                s = ((pi - abs(theta)) / pi) ** STEERING_EXPONENT
+                theta = heading_error(fx, fy, target_x - px, target_y - py)  # > 0: to the left
+                s = steering_factor(theta)
                 multiply(left_rows[tick] if theta > 0 else right_rows[tick], 1.0 - s, out=tmp)
                 subtract(base_rows[tick], tmp, out=ctrl)
             else:
