@@ -10,7 +10,14 @@ from evomorph.body.geometry import layout
 from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE
 from evomorph.body.tree import parse_body
-from evomorph.sim.mjcf import CLEARANCE_M, PhysicsOptions, body_problem, build_model
+from evomorph.sim.mjcf import (
+    CLEARANCE_M,
+    FLAT_MARGIN_M,
+    FLOOR_GAP_M,
+    PhysicsOptions,
+    body_problem,
+    build_model,
+)
 from evomorph.sim.terrain import plain_terrain, rough_terrain
 
 MIXED = {
@@ -89,12 +96,38 @@ def test_joints_actuators_friction_and_options() -> None:
             np.testing.assert_allclose(model.actuator_ctrlrange[a], [0.0, 0.035])
             assert model.actuator_gainprm[a, 0] == la.kp_n_per_m
             np.testing.assert_allclose(model.jnt_axis[j], m.forward)
-    np.testing.assert_allclose(model.geom_friction[:, 0], 1.0)
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert model.opt.timestep == 0.005
     np.testing.assert_allclose(model.opt.gravity, [0, 0, -9.8])
     np.testing.assert_array_equal(info.side, [0, 1, -1, -1])  # front, right, left, left
     np.testing.assert_allclose(info.ctrl_gain, [1, la.stroke_m / 2, 1, 1])
+
+
+def _contact_pairs(model: mujoco.MjModel) -> set[tuple[str, str]]:
+    return {
+        (model.geom(int(g1)).name, model.geom(int(g2)).name)
+        for g1, g2 in zip(model.pair_geom1, model.pair_geom2, strict=True)
+    }
+
+
+@pytest.mark.parametrize("kind", ["plain", "rough"])
+def test_contacts_robot_with_ground_only_with_friction(kind: str) -> None:
+    terrain = plain_terrain() if kind == "plain" else rough_terrain(size_m=2.0, seed=3)
+    grounds = ["ground"] if kind == "plain" else ["field", "floor"]
+    body, model, _ = _compile(terrain=terrain, friction=0.7)
+    robot = [model.geom(g).name for g in range(model.ngeom) if model.geom_bodyid[g] > 0]
+    assert len(robot) == len(layout(body).boxes)
+    # every robot geom meets every ground geom, and nothing else meets anything
+    assert _contact_pairs(model) == {(g, r) for r in robot for g in grounds}
+    assert model.npair == len(robot) * len(grounds)
+    assert not model.geom_contype.any() and not model.geom_conaffinity.any()
+    np.testing.assert_array_equal(model.pair_dim, 3)
+    np.testing.assert_allclose(model.pair_friction, [[0.7, 0.7, 0.005, 1e-4, 1e-4]] * model.npair)
+    # and they do touch: the robot comes to rest on the ground, not below it
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, 400)
+    assert data.ncon > 0
+    assert {model.geom(int(c.geom[0])).name for c in data.contact[: data.ncon]} <= set(grounds)
 
 
 def test_linear_actuator_override_reaches_the_model() -> None:
@@ -149,14 +182,22 @@ def test_rough_terrain_height_field_and_border() -> None:
         )
         assert geomid[0] == field
         assert 1.0 - dist == pytest.approx(h[i, j], abs=1e-5)
-    # outside the field: flat boxes with tops at z = 0, and nothing above a hollow
-    for x, y in ((2.5, 0.0), (-30.0, 7.0), (0.3, -2.2), (1.0, 40.0)):
+    # around the grid: flat ground at z = 0 in the same field out to FLAT_MARGIN_M, then a
+    # floor plane below the deepest hollow; and nothing covers a hollow
+    edge = terrain.size_m / 2 + FLAT_MARGIN_M
+    for x, y, name, z in (
+        (2.5, 0.0, "field", 0.0),
+        (-edge + 0.3, 7.0, "field", 0.0),
+        (0.3, -2.2, "field", 0.0),
+        (1.0, edge + 0.5, "floor", float(h.min()) - FLOOR_GAP_M),
+        (-40.0, 3.0, "floor", float(h.min()) - FLOOR_GAP_M),
+    ):
         geomid = np.array([-1], dtype=np.int32)
         dist = mujoco.mj_ray(
             model, data, np.array([x, y, 1.0]), np.array([0, 0, -1.0]), None, 1, 1, geomid
         )
-        assert model.geom(geomid[0]).name.startswith("border")
-        assert 1.0 - dist == pytest.approx(0.0, abs=1e-9)
+        assert model.geom(geomid[0]).name == name
+        assert 1.0 - dist == pytest.approx(z, abs=1e-6)
     lowest = np.unravel_index(np.argmin(h), h.shape)
     assert h[lowest] < 0  # the field has hollows and they stay open
     x = terrain.origin_x_m + lowest[1] * terrain.spacing_m

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
@@ -351,6 +352,7 @@ _worker_context: tuple[Terrain, SimulationSettings] | None = None
 def _init_worker(terrain: Terrain, settings: SimulationSettings) -> None:
     global _worker_context
     _worker_context = (terrain, settings)
+    threadpool_limits(limits=1, user_api="blas")
 
 
 def _evaluate_in_worker(robot: Robot) -> EvaluationResult:
@@ -375,6 +377,9 @@ class Evaluator:
     per-tick Python work of several threads still contends for it (measured here: 2 threads
     1.57×, 2 processes 1.78× one worker). Results come back in input order and are
     bit-identical for any number of workers. Use as a context manager (or call `close`).
+
+    Evaluation keeps BLAS to one thread: its matrices are tiny, and the idle threads of a
+    BLAS pool otherwise spin on the cores the other workers need.
     """
 
     def __init__(
@@ -394,7 +399,8 @@ class Evaluator:
         """Evaluate ``robots`` (order preserved)."""
         batch: Sequence[Robot] = list(robots)
         if self.threads == 1 or len(batch) <= 1:
-            return [self._one(r) for r in batch]
+            with threadpool_limits(limits=1, user_api="blas"):
+                return [self._one(r) for r in batch]
         if self._pool is None:
             self._pool = ProcessPoolExecutor(
                 max_workers=self.threads,

@@ -13,10 +13,13 @@ MuJoCo derives the inertia of each group from the real geometry.
   with the force limit (`slide_kp`).
 * Contacts: robot geoms collide with the terrain only, not with each other (the reference ran
   Gazebo with a model's default ``self_collide = false``). Friction 1.0 on robot and ground.
+  Every robot-terrain geom pair is an explicit ``<pair>`` and no geom takes part in MuJoCo's
+  dynamic (contype/conaffinity) collisions, so no step tests a geom pair that cannot touch.
 * Plain terrain: an infinite plane at z = 0. Rough terrain: a height field whose heights are
-  the terrain grid (row i ↔ y, column j ↔ x, as MuJoCo stores height fields), surrounded by
-  four large static boxes whose tops are at z = 0 (a plane at z = 0 would cover the field's
-  hollows below 0); they extend ``BORDER_M`` beyond the field on every side.
+  the terrain grid (row i ↔ y, column j ↔ x, as MuJoCo stores height fields) padded with
+  ``FLAT_MARGIN_M`` of flat ground at z = 0 on every side (the grid's border is flat at 0), and
+  a floor plane ``FLOOR_GAP_M`` below the lowest terrain point beyond that, so that no robot can
+  fall off the world (a plane at z = 0 would cover the field's hollows).
 * Placement: core at the origin facing +y, the robot's lowest point ``CLEARANCE_M`` above the
   highest terrain point under its footprint.
 
@@ -25,6 +28,7 @@ Units: metres, kilograms, seconds, radians, newtons.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -46,8 +50,10 @@ if TYPE_CHECKING:
 
 #: Gap (m) between the robot's lowest point and the highest terrain point under it at spawn.
 CLEARANCE_M = 0.02
-#: How far (m) the flat border boxes of a rough terrain extend beyond the height field.
-BORDER_M = 100.0
+#: Flat ground (m) added to a rough terrain's grid on every side, in the same height field.
+FLAT_MARGIN_M = 10.0
+#: Gap (m) between a rough terrain's lowest point and the floor plane beneath it.
+FLOOR_GAP_M = 0.01
 #: Name of the core's MuJoCo body.
 CORE_BODY = "core"
 
@@ -129,38 +135,39 @@ def _vec(v) -> str:
     return " ".join(_f(x) for x in v)
 
 
-def _terrain_xml(terrain: Terrain, friction: float) -> tuple[str, str, float, float]:
-    """(asset XML, worldbody XML, z of the field's geom, elevation range) for ``terrain``."""
-    fr = f'friction="{_f(friction)} 0.005 0.0001"'
-    common = f'contype="0" conaffinity="1" condim="3" {fr} rgba="0.55 0.55 0.5 1"'
+def _margin_cells(terrain: Terrain) -> int:
+    """Grid cells of flat ground added on each side of a rough terrain's height field."""
+    return math.ceil(FLAT_MARGIN_M / float(terrain.spacing_m) - 1e-9)
+
+
+def hfield_heights(terrain: Terrain) -> np.ndarray:
+    """The heights (m) the height field of a rough ``terrain`` holds: its grid padded with
+    flat ground (z = 0) by `FLAT_MARGIN_M` on every side."""
+    return np.pad(np.asarray(terrain.heights_m, dtype=float), _margin_cells(terrain))
+
+
+def _terrain_xml(terrain: Terrain) -> tuple[str, str, tuple[str, ...]]:
+    """(asset XML, worldbody XML, names of the ground geoms) for ``terrain``."""
+    look = 'contype="0" conaffinity="0" rgba="0.55 0.55 0.5 1"'
     if terrain.kind == "plain":
-        return "", f'<geom name="ground" type="plane" size="0 0 1" {common}/>', 0.0, 0.0
+        return "", f'<geom name="ground" type="plane" size="0 0 1" {look}/>', ("ground",)
     heights = np.asarray(terrain.heights_m, dtype=float)
-    ny, nx = heights.shape
+    pad = _margin_cells(terrain)
+    ny, nx = heights.shape[0] + 2 * pad, heights.shape[1] + 2 * pad
     sp = float(terrain.spacing_m)
     rx, ry = (nx - 1) * sp / 2.0, (ny - 1) * sp / 2.0
-    lo, hi = float(heights.min()), float(heights.max())
+    lo, hi = min(float(heights.min()), 0.0), max(float(heights.max()), 0.0)
     elevation = max(hi - lo, 1e-6)
     base = 0.1
     asset = (
         f'<asset><hfield name="terrain" nrow="{ny}" ncol="{nx}" '
         f'size="{_f(rx)} {_f(ry)} {_f(elevation)} {_f(base)}"/></asset>'
     )
-    b, t = BORDER_M, 0.5  # border extent beyond the field, half thickness
-    boxes = [
-        # east and west strips span the full width; north and south fill between them
-        ((rx + b / 2, 0.0), (b / 2, ry + b)),
-        ((-rx - b / 2, 0.0), (b / 2, ry + b)),
-        ((0.0, ry + b / 2), (rx, b / 2)),
-        ((0.0, -ry - b / 2), (rx, b / 2)),
-    ]
-    world = [f'<geom name="field" type="hfield" hfield="terrain" pos="0 0 {_f(lo)}" {common}/>']
-    for k, ((cx, cy), (hx, hy)) in enumerate(boxes):
-        world.append(
-            f'<geom name="border{k}" type="box" pos="{_f(cx)} {_f(cy)} {_f(-t)}" '
-            f'size="{_f(hx)} {_f(hy)} {_f(t)}" {common}/>'
-        )
-    return asset, "".join(world), lo, elevation
+    world = (
+        f'<geom name="field" type="hfield" hfield="terrain" pos="0 0 {_f(lo)}" {look}/>'
+        f'<geom name="floor" type="plane" size="0 0 1" pos="0 0 {_f(lo - FLOOR_GAP_M)}" {look}/>'
+    )
+    return asset, world, ("field", "floor")
 
 
 def spawn_height(body_layout: BodyLayout, terrain: Terrain) -> float:
@@ -182,7 +189,7 @@ def mjcf_xml(
     """(MJCF text, layout, spawn z of the core) of ``body`` on ``terrain``."""
     lay = body_layout or layout(body, catalogue)
     z0 = spawn_height(lay, terrain)
-    asset, ground, _, _ = _terrain_xml(terrain, physics.friction)
+    asset, ground, ground_geoms = _terrain_xml(terrain)
     hinge, la = catalogue.hinge, catalogue.linear_actuator
 
     # Group origins in the world: core at (0, 0, z0); each moving group at its joint's anchor.
@@ -199,7 +206,6 @@ def mjcf_xml(
     for b in lay.boxes:
         boxes_of[b.group].append(b)
 
-    fr = f'friction="{_f(physics.friction)} 0.005 0.0001"'
     la_modules = {m.index for m in body.modules if m.type is ModuleType.LINEAR_ACTUATOR}
     color = {
         (b.module, b.part): _vec(
@@ -235,13 +241,22 @@ def mjcf_xml(
             parts.append(
                 f'<geom name="m{b.module}_{b.part}" type="box" pos="{_vec(c)}" '
                 f'size="{_vec(b.half_size_m)}" mass="{_f(b.mass_kg)}" '
-                f'contype="1" conaffinity="0" condim="3" {fr} rgba="{color[b.module, b.part]}"/>'
+                f'contype="0" conaffinity="0" rgba="{color[b.module, b.part]}"/>'
             )
         for c in children[g]:
             parts.append(emit(c, origin[g]))
         parts.append("</body>")
         return "".join(parts)
 
+    # condim 3 and friction (sliding, sliding, torsion, rolling, rolling) as geom friction
+    # "μ 0.005 0.0001" on both sides would give; solref/solimp stay MuJoCo's defaults.
+    mu = _f(physics.friction)
+    pairs = "".join(
+        f'<pair geom1="{g}" geom2="m{b.module}_{b.part}" condim="3" '
+        f'friction="{mu} {mu} 0.005 0.0001 0.0001"/>'
+        for b in lay.boxes
+        for g in ground_geoms
+    )
     actuators = []
     for m in body.actuators:
         if m.type is ModuleType.HINGE:
@@ -264,14 +279,15 @@ def mjcf_xml(
         f'<option timestep="{_f(physics.timestep_s)}" integrator="{physics.integrator}" '
         f'cone="{physics.cone}" impratio="{_f(physics.impratio)}" '
         f'gravity="0 0 {_f(physics.gravity_m_s2)}">'
-        # The BVH midphase only filters geom pairs; off, the results are bit-identical and the
-        # step ~5 % faster for these few-geom bodies (measured in bench/evaluator.py's models).
-        '<flag midphase="disable"/></option>'
+        # Off, both give bit-identical results and a faster step for these few-geom bodies in
+        # one constraint island: the BVH midphase only filters geom pairs, and island
+        # discovery only splits the constraint problem (bench/evaluator.py's models).
+        '<flag midphase="disable" island="disable"/></option>'
         '<visual><global offwidth="1280" offheight="720"/></visual>'
         f"{asset}<worldbody>"
         '<light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>'
         f"{ground}{emit(0, np.zeros(3))}</worldbody>"
-        f"<actuator>{''.join(actuators)}</actuator></mujoco>"
+        f"<contact>{pairs}</contact><actuator>{''.join(actuators)}</actuator></mujoco>"
     )
     return xml, lay, z0
 
@@ -289,10 +305,9 @@ def build_model(
     xml, lay, z0 = mjcf_xml(body, terrain, catalogue, physics=physics, body_layout=body_layout)
     model = mujoco.MjModel.from_xml_string(xml)
     if terrain.kind != "plain":
-        heights = np.asarray(terrain.heights_m, dtype=float)
+        heights = hfield_heights(terrain)
         lo, hi = float(heights.min()), float(heights.max())
-        span = max(hi - lo, 1e-6)
-        model.hfield_data[:] = ((heights - lo) / span).ravel()
+        model.hfield_data[:] = ((heights - lo) / max(hi - lo, 1e-6)).ravel()
     gains, offsets, side, kinds = [], [], [], []
     stroke = catalogue.linear_actuator.stroke_m
     for m in body.actuators:
