@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 
@@ -397,6 +398,8 @@ def _robot_label(ranked) -> str:
 
     p = Path(ranked.source)
     name = p.parent.name if p.name in ("final_population.json", "best.json") else p.stem
+    if not math.isfinite(ranked.fitness):  # no fitness recorded (or an invalid robot)
+        return name
     return f"{name}  f = {ranked.fitness:.3g}"
 
 
