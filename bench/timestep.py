@@ -2,10 +2,13 @@
 against a 4x finer step, and NaN/blow-up counts.
 
     python bench/timestep.py [--terrain plain|PATH.npz] [--robots 20] [--seed 0] 0.005 0.01
+    python bench/timestep.py --robot-files results/runs/plain_*/seed_*/best.json -- 0.005
 
 For every dt given it simulates the same robots at dt and dt/4 and prints one JSON line; the
 acceptance is |mean|F|(dt) − mean|F|(dt/4)| ≤ 10 % of mean|F|(dt/4) and no invalid robot.
 Also reported: mean final displacement |d| (m), a smoother measure of the same thing.
+Random robots (SPEC.md §6) hardly move; ``--robot-files`` runs the test on robots that do,
+e.g. the best robots of a study's runs.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import time
 
 import numpy as np
 
-from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings
+from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, load_robot
 from evomorph.sim.random_bodies import random_robot_parts
 
 
@@ -44,9 +47,15 @@ def main() -> None:
     parser.add_argument("--robots", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument(
+        "--robot-files", nargs="+", metavar="ROBOT.json", help="these robots instead of random"
+    )
     args = parser.parse_args()
-    rng = np.random.default_rng(args.seed)
-    robots = [Robot(*random_robot_parts(rng)) for _ in range(args.robots)]
+    if args.robot_files:
+        robots = [load_robot(path) for path in args.robot_files]
+    else:
+        rng = np.random.default_rng(args.seed)
+        robots = [Robot(*random_robot_parts(rng)) for _ in range(args.robots)]
     terrain = _terrain(args.terrain)
     for dt in args.dts:
         row: dict = {"terrain": args.terrain, "dt": dt, "fine_dt": dt / 4}
