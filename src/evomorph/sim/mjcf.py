@@ -279,10 +279,9 @@ def mjcf_xml(
         f'<option timestep="{_f(physics.timestep_s)}" integrator="{physics.integrator}" '
         f'cone="{physics.cone}" impratio="{_f(physics.impratio)}" '
         f'gravity="0 0 {_f(physics.gravity_m_s2)}">'
-        # Off, both give bit-identical results and a faster step for these few-geom bodies in
-        # one constraint island: the BVH midphase only filters geom pairs, and island
-        # discovery only splits the constraint problem (bench/evaluator.py's models).
-        '<flag midphase="disable" island="disable"/></option>'
+        # Island discovery only splits the constraint problem, and a robot is one island: off,
+        # the results are bit-identical and the step faster (bench/evaluator.py's models).
+        '<flag island="disable"/></option>'
         '<visual><global offwidth="1280" offheight="720"/></visual>'
         f"{asset}<worldbody>"
         '<light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>'
