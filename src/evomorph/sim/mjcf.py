@@ -28,6 +28,7 @@ Units: metres, kilograms, seconds, radians, newtons.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -135,15 +136,43 @@ def _vec(v) -> str:
     return " ".join(_f(x) for x in v)
 
 
-def _margin_cells(terrain: Terrain) -> int:
-    """Grid cells of flat ground added on each side of a rough terrain's height field."""
-    return math.ceil(FLAT_MARGIN_M / float(terrain.spacing_m) - 1e-9)
+@dataclass(frozen=True, kw_only=True)
+class HeightField:
+    """The MuJoCo height field of a rough terrain: its grid padded with `FLAT_MARGIN_M` of flat
+    ground (z = 0) on every side. ``half_x_m``/``half_y_m``: half extents (m); the geom sits at
+    ``base_z_m`` (the lowest point) and spans ``elevation_m``; ``data``: heights normalised to
+    0 … 1, row-major, as ``MjModel.hfield_data`` takes them."""
+
+    nrow: int
+    ncol: int
+    half_x_m: float
+    half_y_m: float
+    base_z_m: float
+    elevation_m: float
+    data: np.ndarray
 
 
-def hfield_heights(terrain: Terrain) -> np.ndarray:
-    """The heights (m) the height field of a rough ``terrain`` holds: its grid padded with
-    flat ground (z = 0) by `FLAT_MARGIN_M` on every side."""
-    return np.pad(np.asarray(terrain.heights_m, dtype=float), _margin_cells(terrain))
+@functools.lru_cache(maxsize=8)
+def height_field(terrain: Terrain) -> HeightField:
+    """The `HeightField` of a rough ``terrain``, computed once per terrain (every robot
+    evaluated on it uses the same one)."""
+    pad = math.ceil(FLAT_MARGIN_M / float(terrain.spacing_m) - 1e-9)
+    heights = np.pad(np.asarray(terrain.heights_m, dtype=float), pad)
+    lo, hi = float(heights.min()), float(heights.max())
+    elevation = max(hi - lo, 1e-6)
+    data = ((heights - lo) / elevation).ravel()
+    data.setflags(write=False)
+    ny, nx = heights.shape
+    sp = float(terrain.spacing_m)
+    return HeightField(
+        nrow=ny,
+        ncol=nx,
+        half_x_m=(nx - 1) * sp / 2.0,
+        half_y_m=(ny - 1) * sp / 2.0,
+        base_z_m=lo,
+        elevation_m=elevation,
+        data=data,
+    )
 
 
 def _terrain_xml(terrain: Terrain) -> tuple[str, str, tuple[str, ...]]:
@@ -151,18 +180,13 @@ def _terrain_xml(terrain: Terrain) -> tuple[str, str, tuple[str, ...]]:
     look = 'contype="0" conaffinity="0" rgba="0.55 0.55 0.5 1"'
     if terrain.kind == "plain":
         return "", f'<geom name="ground" type="plane" size="0 0 1" {look}/>', ("ground",)
-    heights = np.asarray(terrain.heights_m, dtype=float)
-    pad = _margin_cells(terrain)
-    ny, nx = heights.shape[0] + 2 * pad, heights.shape[1] + 2 * pad
-    sp = float(terrain.spacing_m)
-    rx, ry = (nx - 1) * sp / 2.0, (ny - 1) * sp / 2.0
-    lo, hi = min(float(heights.min()), 0.0), max(float(heights.max()), 0.0)
-    elevation = max(hi - lo, 1e-6)
+    hf = height_field(terrain)
     base = 0.1
     asset = (
-        f'<asset><hfield name="terrain" nrow="{ny}" ncol="{nx}" '
-        f'size="{_f(rx)} {_f(ry)} {_f(elevation)} {_f(base)}"/></asset>'
+        f'<asset><hfield name="terrain" nrow="{hf.nrow}" ncol="{hf.ncol}" '
+        f'size="{_f(hf.half_x_m)} {_f(hf.half_y_m)} {_f(hf.elevation_m)} {_f(base)}"/></asset>'
     )
+    lo = hf.base_z_m
     world = (
         f'<geom name="field" type="hfield" hfield="terrain" pos="0 0 {_f(lo)}" {look}/>'
         f'<geom name="floor" type="plane" size="0 0 1" pos="0 0 {_f(lo - FLOOR_GAP_M)}" {look}/>'
@@ -304,9 +328,7 @@ def build_model(
     xml, lay, z0 = mjcf_xml(body, terrain, catalogue, physics=physics, body_layout=body_layout)
     model = mujoco.MjModel.from_xml_string(xml)
     if terrain.kind != "plain":
-        heights = hfield_heights(terrain)
-        lo, hi = float(heights.min()), float(heights.max())
-        model.hfield_data[:] = ((heights - lo) / max(hi - lo, 1e-6)).ravel()
+        model.hfield_data[:] = height_field(terrain).data
     gains, offsets, side, kinds = [], [], [], []
     stroke = catalogue.linear_actuator.stroke_m
     for m in body.actuators:
