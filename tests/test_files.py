@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from evomorph.errors import InputError
-from evomorph.files import atomic_output, atomic_path, write_text_atomic
+from evomorph.files import atomic_output, atomic_path, read_json, write_text_atomic
 
 
 def test_text_is_written_whole_with_ordinary_permissions(tmp_path: Path) -> None:
@@ -41,3 +41,21 @@ def test_missing_folder_is_an_input_error_unless_parents_are_made(tmp_path: Path
         write_text_atomic(tmp_path / "no" / "x.txt", "x")
     out = write_text_atomic(tmp_path / "made" / "x.txt", "x", make_parents=True)
     assert out.read_text() == "x"
+
+
+def test_read_json_names_the_file_on_every_failure(tmp_path: Path) -> None:
+    good = tmp_path / "good.json"
+    good.write_text('{"a": [1, 2]}')
+    assert read_json(good) == {"a": [1, 2]}
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"a": ')
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000)
+    for path, why in (
+        (tmp_path / "missing.json", "cannot read"),
+        (bad, "malformed JSON"),
+        (deep, "nested too deeply"),
+    ):
+        with pytest.raises(InputError, match=why) as err:
+            read_json(path)
+        assert str(path) in str(err.value)

@@ -1,17 +1,35 @@
-"""Atomic file output: everything evomorph writes goes to a temporary file in the target's
+"""Files: atomic output (everything evomorph writes goes to a temporary file in the target's
 folder first and is renamed onto the target only when complete, so that an interrupted job
-never leaves a truncated output that looks finished."""
+never leaves a truncated output that looks finished), and JSON input whose errors name the
+file."""
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from evomorph.errors import InputError
+
+
+def read_json(path: str | Path) -> Any:
+    """The decoded JSON of the file ``path``; `InputError` naming the file if it cannot be
+    read or is not JSON."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read: {exc.strerror}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{p}: malformed JSON: {exc}") from None
+    except RecursionError:
+        raise InputError(f"{p}: malformed JSON: nested too deeply") from None
 
 
 def _target(path: str | Path, make_parents: bool) -> Path:

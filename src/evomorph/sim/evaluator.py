@@ -37,6 +37,7 @@ from evomorph.body.tree import BodyError, BodyNode
 from evomorph.brain.cpg import control_ticks, cpg_outputs, heading_error, steering_factor
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
+from evomorph.files import read_json
 from evomorph.fitness import directed_locomotion, path_length_m
 from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model
 
@@ -473,19 +474,8 @@ def robot_from_dict(data: Any, *, rng: np.random.Generator | None = None) -> Rob
 
 def load_robot(path: str, *, rng: np.random.Generator | None = None) -> Robot:
     """A `Robot` from a JSON file (see `robot_from_dict`); errors name the file."""
-    import json
-    from pathlib import Path
-
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read: {exc.strerror}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{p}: malformed JSON: {exc}") from None
+    data = read_json(path)
     try:
         return robot_from_dict(data, rng=rng)
     except InputError as exc:
-        raise InputError(f"{p}: {exc}") from None
+        raise InputError(f"{path}: {exc}") from None

@@ -18,7 +18,6 @@ Units: metres, seconds, degrees for camera angles, pixels.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -36,7 +35,7 @@ from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
-from evomorph.files import atomic_path
+from evomorph.files import atomic_path, read_json
 from evomorph.sim.evaluator import (
     TARGET_DISTANCE_M,
     EvaluationResult,
@@ -201,12 +200,7 @@ def load_ranked_robots(paths: Sequence[str | Path]) -> list[RankedRobot]:
     ``final_population.json`` (its ``best``, else its fittest individual), in input order."""
     out = []
     for path in map(Path, paths):
-        try:
-            data = json.loads(path.read_text())
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read: {exc.strerror}") from None
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{path}: malformed JSON: {exc}") from None
+        data = read_json(path)
         if isinstance(data, dict) and "individuals" in data:
             entry = data.get("best")
             where = f"{path}: best"
