@@ -66,12 +66,27 @@ class BodyLayout:
         return x0, x1, y0, y1
 
 
-def _half_size(part_size: tuple[float, float, float], f: Vec, r: Vec, u: Vec) -> np.ndarray:
-    length, width, height = part_size
+Point = tuple[float, float, float]
+
+
+def _scaled(axis: Vec, distance: float) -> Point:
+    """``axis·distance`` (m)."""
+    return (axis[0] * distance, axis[1] * distance, axis[2] * distance)
+
+
+def _along(start: Point, axis: Vec, distance: float) -> Point:
+    """``start + axis·distance`` (m), in plain floats (numpy is slow for 3-vectors)."""
     return (
-        np.abs(np.array(f)) * length / 2
-        + np.abs(np.array(r)) * width / 2
-        + np.abs(np.array(u)) * height / 2
+        start[0] + axis[0] * distance,
+        start[1] + axis[1] * distance,
+        start[2] + axis[2] * distance,
+    )
+
+
+def _half_size(part_size: tuple[float, float, float], f: Vec, r: Vec, u: Vec) -> Point:
+    length, width, height = part_size
+    return tuple(  # type: ignore[return-value]
+        abs(f[i]) * length / 2 + abs(r[i]) * width / 2 + abs(u[i]) * height / 2 for i in range(3)
     )
 
 
@@ -79,19 +94,18 @@ def _segment(
     m: PlacedModule,
     part: str,
     group: int,
-    start: np.ndarray,
+    start: Point,
     begin: float,
     size: tuple,
     mass: float,
 ) -> PlacedBox:
     """A box of module m spanning [begin, begin + length] (m) along its F axis from ``start``."""
-    center = start + np.array(m.forward, dtype=float) * (begin + size[0] / 2)
     return PlacedBox(
         module=m.index,
         part=part,
         group=group,
-        center_m=tuple(float(v) for v in center),
-        half_size_m=tuple(float(v) for v in _half_size(size, m.forward, m.right, m.up)),
+        center_m=_along(start, m.forward, begin + size[0] / 2),
+        half_size_m=_half_size(size, m.forward, m.right, m.up),
         mass_kg=mass,
     )
 
@@ -101,27 +115,25 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
     boxes: list[PlacedBox] = []
     joints: list[PlacedJoint] = []
     group_parent: list[int] = [-1]
-    slot_points: dict[int, dict[str, np.ndarray]] = {}  # module -> slot -> world point (m)
+    slot_points: dict[int, dict[str, Point]] = {}  # module -> slot -> world point (m)
     child_group: dict[int, int] = {}  # module -> the rigid group its children join
 
     for m in body.modules:
-        f = np.array(m.forward, dtype=float)
-        r = np.array(m.right, dtype=float)
+        f, r = m.forward, m.right
 
-        def segment(part: str, group: int, start, begin: float, size: tuple, mass: float):
+        def segment(part: str, group: int, start: Point, begin: float, size: tuple, mass: float):
             boxes.append(_segment(m, part, group, start, begin, size, mass))  # noqa: B023
 
-        def moving_group(kind: str, parent_group: int, anchor: np.ndarray, axis: Vec) -> int:
+        def moving_group(kind: str, parent_group: int, anchor: Point, axis: Vec) -> int:
             group = len(group_parent)
             group_parent.append(parent_group)
-            anchor_m = tuple(float(v) for v in anchor)
             joints.append(
                 PlacedJoint(
                     module=m.index,  # noqa: B023
                     kind=kind,
                     parent_group=parent_group,
                     child_group=group,
-                    anchor_m=anchor_m,
+                    anchor_m=anchor,
                     axis=axis,
                 )
             )
@@ -130,12 +142,13 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
         if m.type is ModuleType.CORE:
             core = catalogue.core.box
             length, width, _ = core.size_m
-            segment("core", 0, -f * length / 2, 0.0, core.size_m, core.mass_kg)
+            back = _scaled(f, -length / 2)
+            segment("core", 0, back, 0.0, core.size_m, core.mass_kg)
             slot_points[m.index] = {
-                "front": f * length / 2,
-                "back": -f * length / 2,
-                "right": r * width / 2,
-                "left": -r * width / 2,
+                "front": _scaled(f, length / 2),
+                "back": back,
+                "right": _scaled(r, width / 2),
+                "left": _scaled(r, -width / 2),
             }
             child_group[m.index] = 0
             continue
@@ -146,31 +159,31 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
             brick = catalogue.brick.box
             length, width, _ = brick.size_m
             segment("brick", group, start, 0.0, brick.size_m, brick.mass_kg)
-            center = start + f * length / 2
+            center = _along(start, f, length / 2)
             slot_points[m.index] = {
-                "front": start + f * length,
-                "right": center + r * width / 2,
-                "left": center - r * width / 2,
+                "front": _along(start, f, length),
+                "right": _along(center, r, width / 2),
+                "left": _along(center, r, -width / 2),
             }
             child_group[m.index] = group
         elif m.type is ModuleType.HINGE:
             hinge = catalogue.hinge
             segment("frame", group, start, 0.0, hinge.frame.size_m, hinge.frame.mass_kg)
-            moving = moving_group("hinge", group, start + f * hinge.axis_offset_m, m.right)
+            moving = moving_group("hinge", group, _along(start, f, hinge.axis_offset_m), r)
             servo_begin = hinge.length_m - hinge.servo.size_m[0]
             segment("servo", moving, start, servo_begin, hinge.servo.size_m, hinge.servo.mass_kg)
-            slot_points[m.index] = {"front": start + f * hinge.length_m}
+            slot_points[m.index] = {"front": _along(start, f, hinge.length_m)}
             child_group[m.index] = moving
         else:
             la = catalogue.linear_actuator
             segment("frame", group, start, 0.0, la.frame.size_m, la.frame.mass_kg)
             plate_begin = la.length_m - la.plate_size_m[0]
             rod_begin = plate_begin - la.rod.size_m[0]
-            moving = moving_group("slide", group, start + f * rod_begin, m.forward)
+            moving = moving_group("slide", group, _along(start, f, rod_begin), f)
             plate_mass = la.rod.mass_kg * la.plate_mass_share
             segment("rod", moving, start, rod_begin, la.rod.size_m, la.rod.mass_kg - plate_mass)
             segment("plate", moving, start, plate_begin, la.plate_size_m, plate_mass)
-            slot_points[m.index] = {"front": start + f * la.length_m}
+            slot_points[m.index] = {"front": _along(start, f, la.length_m)}
             child_group[m.index] = moving
     return BodyLayout(boxes=tuple(boxes), joints=tuple(joints), group_parent=tuple(group_parent))
 

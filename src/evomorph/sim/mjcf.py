@@ -133,7 +133,13 @@ def _f(v: float) -> str:
 
 
 def _vec(v) -> str:
-    return " ".join(_f(x) for x in v)
+    return " ".join([repr(float(x)) for x in v])
+
+
+@functools.lru_cache(maxsize=16)
+def _part_rgba(part: str, is_linear_actuator: bool) -> str:
+    """MJCF rgba of a box part (the drawings' colours)."""
+    return _vec(rgba(part_color(part, is_linear_actuator=is_linear_actuator)))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -217,10 +223,11 @@ def mjcf_xml(
     hinge, la = catalogue.hinge, catalogue.linear_actuator
 
     # Group origins in the world: core at (0, 0, z0); each moving group at its joint's anchor.
-    origin: dict[int, np.ndarray] = {0: np.array([0.0, 0.0, z0])}
+    origin: dict[int, tuple[float, float, float]] = {0: (0.0, 0.0, z0)}
     joint_of: dict[int, object] = {}
     for j in lay.joints:
-        origin[j.child_group] = np.array(j.anchor_m) + np.array([0.0, 0.0, z0])
+        x, y, z = j.anchor_m
+        origin[j.child_group] = (x + 0.0, y + 0.0, z + z0)
         joint_of[j.child_group] = j
     children: dict[int, list[int]] = {g: [] for g in range(len(lay.group_parent))}
     for g, p in enumerate(lay.group_parent):
@@ -231,16 +238,11 @@ def mjcf_xml(
         boxes_of[b.group].append(b)
 
     la_modules = {m.index for m in body.modules if m.type is ModuleType.LINEAR_ACTUATOR}
-    color = {
-        (b.module, b.part): _vec(
-            rgba(part_color(b.part, is_linear_actuator=b.module in la_modules))
-        )
-        for b in lay.boxes
-    }
 
-    def emit(g: int, parent_origin: np.ndarray) -> str:
+    def emit(g: int, parent_origin: tuple[float, float, float]) -> str:
         name = CORE_BODY if g == 0 else f"g{g}"
-        pos = origin[g] - parent_origin
+        o = origin[g]
+        pos = (o[0] - parent_origin[0], o[1] - parent_origin[1], o[2] - parent_origin[2])
         parts = [f'<body name="{name}" pos="{_vec(pos)}">']
         if g == 0:
             parts.append('<freejoint name="root"/>')
@@ -261,11 +263,13 @@ def mjcf_xml(
                     f'damping="{_f(la.damping_ns_per_m)}" armature="{_f(la.armature_kg)}"/>'
                 )
         for b in boxes_of[g]:
-            c = np.array(b.center_m) + np.array([0.0, 0.0, z0]) - origin[g]
+            x, y, z = b.center_m
+            c = (x + 0.0 - o[0], y + 0.0 - o[1], z + z0 - o[2])
+            color = _part_rgba(b.part, b.module in la_modules)
             parts.append(
                 f'<geom name="m{b.module}_{b.part}" type="box" pos="{_vec(c)}" '
                 f'size="{_vec(b.half_size_m)}" mass="{_f(b.mass_kg)}" '
-                f'contype="0" conaffinity="0" rgba="{color[b.module, b.part]}"/>'
+                f'contype="0" conaffinity="0" rgba="{color}"/>'
             )
         for c in children[g]:
             parts.append(emit(c, origin[g]))
@@ -309,7 +313,7 @@ def mjcf_xml(
         '<visual><global offwidth="1280" offheight="720"/></visual>'
         f"{asset}<worldbody>"
         '<light name="sun" pos="0 0 5" dir="0 0 -1" directional="true"/>'
-        f"{ground}{emit(0, np.zeros(3))}</worldbody>"
+        f"{ground}{emit(0, (0.0, 0.0, 0.0))}</worldbody>"
         f"<contact>{pairs}</contact><actuator>{''.join(actuators)}</actuator></mujoco>"
     )
     return xml, lay, z0
