@@ -1,15 +1,17 @@
 """Evaluator throughput (SPEC.md §6): 20 fixed robots (10 modules, hinges and linear actuators
 mixed), 30 s each, on plain and on rough terrain.
 
-    python bench/evaluator.py [--json] [--repeats 2] [--robots 20]
+    python bench/evaluator.py [--json] [--repeats 5] [--robots 20]
 
 For T in (plain, rough) it measures the evaluator on 1 and 2 worker threads (model compile,
 CPG, control loop, scoring: everything) and bare ``mj_step(m, d, nstep)`` of the same compiled
 models (no control, no Python loop), and reports
 
 * ``T_evals_per_s_1``, ``T_evals_per_s_2``, ``T_raw_evals_per_s_1``;
-* ``T_ratio_to_raw`` = evaluator 1 worker / raw 1 worker; ``T_scaling`` = 2 workers / 1 (1 and 2
-  workers are timed back to back in each repeat, so drifts in what the host leaves hit both);
+* ``T_ratio_to_raw`` = evaluator 1 worker / raw 1 worker; ``T_scaling`` = 2 workers / 1. In each
+  repeat the 1-worker evaluator and raw stepping alternate robot by robot (this host's speed
+  drifts by ±20 % within seconds; interleaved, a drift hits both alike), and the 2-worker batch
+  follows at once;
 * ``two_process_probe``: throughput per process of two busy processes relative to one (≈1 on
   two free cores; lower when the host takes the second core, which caps any scaling);
 * ``paper_study_hours``: 906,000 evaluations split 2:1 plain:rough at the 2-worker rates;
@@ -21,7 +23,8 @@ models (no control, no Python loop), and reports
   controls from a minimal loop: the evaluator's own overhead, separated from the extra physics
   cost of robots that move (raw stepping leaves them resting).
 
-Rates are the best of ``--repeats`` (default 5) runs (less sensitive to other load on the machine).
+Each rate is that of the whole batch of robots, the best of ``--repeats`` (default 5) repeats
+(less sensitive to other load on the machine).
 """
 
 from __future__ import annotations
@@ -60,64 +63,66 @@ def bench_robots(n: int = 20, *, seed: int = SEED) -> list[Robot]:
 
 
 def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float]:
-    """Evaluator on 1 and on 2 workers and raw stepping, measured back to back in each repeat
-    (so that a change in what the host leaves us hits all three alike), the 2-worker pool
-    started before timing. Returns the best wall-clock rates, the best 1-worker CPU-time rate
-    and the best raw rates (wall, CPU)."""
-    best = {"one": 0.0, "two": 0.0, "one_cpu": 0.0, "raw": 0.0, "raw_cpu": 0.0}
+    """The evaluator on 1 worker, raw stepping and the controlled diagnostic, interleaved robot
+    by robot (so that this host's drifts, which are large within seconds, hit all three
+    alike), then the evaluator on 2 workers over the whole batch (its pool started before
+    timing), in each repeat. Returns the best rate of each over the repeats: 1-worker wall
+    and CPU time, 2-worker wall, raw wall and CPU time, controlled CPU time."""
+    best = dict.fromkeys(("one", "one_cpu", "two", "raw", "raw_cpu", "controlled_cpu"), 0.0)
+    models = [prepare(r, terrain, settings) for r in robots]
+    per_tick = round(1.0 / settings.control_hz / settings.timestep_s)
+    clock = time.perf_counter
+    cpu = time.thread_time
     with (
         Evaluator(terrain, settings, threads=1) as one,
         Evaluator(terrain, settings, threads=2) as two,
     ):
         two.evaluate(robots[:2])  # start the worker processes
+        one.evaluate(robots[:1])
         for _ in range(repeats):
-            t0, c0 = time.perf_counter(), time.thread_time()
-            results = one.evaluate(robots)
-            rate_one = len(robots) / (time.perf_counter() - t0)
-            best["one_cpu"] = max(best["one_cpu"], len(robots) / (time.thread_time() - c0))
-            t0 = time.perf_counter()
+            wall = dict.fromkeys(("one", "raw"), 0.0)
+            used = dict.fromkeys(("one", "raw", "controlled"), 0.0)
+            results = []
+            for robot, prepared in zip(robots, models, strict=True):
+                t0, c0 = clock(), cpu()
+                results += one.evaluate([robot])
+                t1, c1 = clock(), cpu()
+                wall["one"] += t1 - t0
+                used["one"] += c1 - c0
+                data = mujoco.MjData(prepared.model)
+                t0, c0 = clock(), cpu()
+                mujoco.mj_step(prepared.model, data, settings.total_steps)
+                t1, c1 = clock(), cpu()
+                wall["raw"] += t1 - t0
+                used["raw"] += c1 - c0
+                used["controlled"] += _controlled_cpu_s(prepared, per_tick)
+            t0 = clock()
             results_two = two.evaluate(robots)
-            rate_two = len(robots) / (time.perf_counter() - t0)
-            best["one"] = max(best["one"], rate_one)
+            rate_two = len(robots) / (clock() - t0)
+            n = len(robots)
+            best["one"] = max(best["one"], n / wall["one"])
+            best["one_cpu"] = max(best["one_cpu"], n / max(used["one"], 1e-9))
             best["two"] = max(best["two"], rate_two)
-            raw, raw_cpu = _raw_rate(terrain, settings, robots, 1)
-            best["raw"], best["raw_cpu"] = max(best["raw"], raw), max(best["raw_cpu"], raw_cpu)
+            best["raw"] = max(best["raw"], n / wall["raw"])
+            best["raw_cpu"] = max(best["raw_cpu"], n / max(used["raw"], 1e-9))
+            best["controlled_cpu"] = max(best["controlled_cpu"], n / max(used["controlled"], 1e-9))
     assert all(r.valid for r in results), [r.reason for r in results if not r.valid]
     assert [r.fitness for r in results] == [r.fitness for r in results_two]
     return best
 
 
-def _raw_rate(terrain, settings, robots, repeats: int) -> tuple[float, float]:
-    """Bare ``mj_step(m, d, nstep)`` of the compiled models: (wall rate, CPU-time rate)."""
-    models = [prepare(r, terrain, settings).model for r in robots]
-    best = best_cpu = 0.0
-    for _ in range(repeats):
-        datas = [mujoco.MjData(m) for m in models]
-        t0, c0 = time.perf_counter(), time.thread_time()
-        for m, d in zip(models, datas, strict=True):
-            mujoco.mj_step(m, d, settings.total_steps)
-        best = max(best, len(models) / (time.perf_counter() - t0))
-        best_cpu = max(best_cpu, len(models) / max(time.thread_time() - c0, 1e-9))
-    return best, best_cpu
-
-
-def _controlled_rate(terrain, settings, robots, repeats: int) -> float:
-    """Diagnostic: the same models driven by their precomputed (unsteered) CPG controls from a
-    minimal loop, one ``mj_step(m, d, 25)`` per tick: the physics of moving robots, without the
-    evaluator's compile, sampling, steering and scoring (CPU-time rate)."""
-    preps = [prepare(r, terrain, settings) for r in robots]
-    per_tick = round(1.0 / settings.control_hz / settings.timestep_s)
-    best = 0.0
-    for _ in range(repeats):
-        datas = [mujoco.MjData(p.model) for p in preps]
-        c0 = time.thread_time()
-        for p, d in zip(preps, datas, strict=True):
-            ctrl, m = d.ctrl, p.model
-            for row in p.base:
-                ctrl[:] = row
-                mujoco.mj_step(m, d, per_tick)
-        best = max(best, len(preps) / max(time.thread_time() - c0, 1e-9))
-    return best
+def _controlled_cpu_s(prepared, per_tick: int) -> float:
+    """Diagnostic: CPU time (s) of the model driven by its precomputed (unsteered) CPG controls
+    from a minimal loop, one ``mj_step(m, d, per_tick)`` per tick: the physics of a moving
+    robot, without the evaluator's compile, sampling, steering and scoring."""
+    model = prepared.model
+    data = mujoco.MjData(model)
+    ctrl = data.ctrl
+    c0 = time.thread_time()
+    for row in prepared.base:
+        ctrl[:] = row
+        mujoco.mj_step(model, data, per_tick)
+    return time.thread_time() - c0
 
 
 def _busy(seconds: float) -> float:
@@ -166,7 +171,7 @@ def main() -> None:
         rates = _evaluator_rates(terrain, settings, robots, args.repeats)
         one, two, one_cpu = rates["one"], rates["two"], rates["one_cpu"]
         raw, raw_cpu = rates["raw"], rates["raw_cpu"]
-        controlled_cpu = _controlled_rate(terrain, settings, robots, args.repeats)
+        controlled_cpu = rates["controlled_cpu"]
         out[f"{name}_evals_per_s_1"] = round(one, 3)
         out[f"{name}_evals_per_s_2"] = round(two, 3)
         out[f"{name}_raw_evals_per_s_1"] = round(raw, 3)

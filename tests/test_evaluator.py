@@ -245,3 +245,30 @@ def test_rough_terrain_evaluation_runs() -> None:
 def test_brain_that_does_not_fit_is_an_input_error() -> None:
     with pytest.raises(InputError):
         evaluate_robot(Robot(SNAKE, CpgWeights(own=(1.0,))), PLAIN, SimulationSettings(seconds=1.0))
+
+
+def test_in_process_batches_hold_blas_to_one_thread(monkeypatch) -> None:
+    """Idle BLAS threads spin on the cores other workers need: every in-process batch runs with
+    one BLAS thread, and the caller's setting comes back afterwards."""
+    from threadpoolctl import threadpool_info
+
+    import evomorph.sim.evaluator as evaluator_module
+
+    def blas_threads() -> list[int]:
+        return [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+
+    seen: list[list[int]] = []
+    real = evaluator_module.evaluate_robot
+
+    def spy(robot, terrain, settings):
+        seen.append(blas_threads())
+        return real(robot, terrain, settings)
+
+    monkeypatch.setattr(evaluator_module, "evaluate_robot", spy)
+    before = blas_threads()
+    settings = SimulationSettings(seconds=0.5)
+    with Evaluator(PLAIN, settings, threads=1) as one:
+        for _ in range(2):  # the second batch reuses the inspected libraries
+            assert all(r.valid for r in one.evaluate([_robot(SNAKE), _robot(SNAKE, seed=1)]))
+    assert len(seen) == 4 and all(threads and set(threads) == {1} for threads in seen)
+    assert blas_threads() == before

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController, threadpool_limits
 
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
@@ -399,6 +399,7 @@ class Evaluator:
         self.settings = SimulationSettings() if settings is None else settings
         self.threads = threads
         self._pool: ProcessPoolExecutor | None = None
+        self._blas: ThreadpoolController | None = None
 
     def _one(self, robot: Robot) -> EvaluationResult:
         return evaluate_robot(robot, self.terrain, self.settings)
@@ -407,7 +408,9 @@ class Evaluator:
         """Evaluate ``robots`` (order preserved)."""
         batch: Sequence[Robot] = list(robots)
         if self.threads == 1 or len(batch) <= 1:
-            with threadpool_limits(limits=1, user_api="blas"):
+            if self._blas is None:  # inspecting the loaded libraries costs ~0.7 ms: once
+                self._blas = ThreadpoolController()
+            with self._blas.limit(limits=1, user_api="blas"):
                 return [self._one(r) for r in batch]
         if self._pool is None:
             self._pool = ProcessPoolExecutor(
