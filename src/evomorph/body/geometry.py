@@ -85,9 +85,11 @@ def _along(start: Point, axis: Vec, distance: float) -> Point:
 
 def _half_size(part_size: tuple[float, float, float], f: Vec, r: Vec, u: Vec) -> Point:
     length, width, height = part_size
-    return tuple(  # type: ignore[return-value]
-        abs(f[i]) * length / 2 + abs(r[i]) * width / 2 + abs(u[i]) * height / 2 for i in range(3)
-    )
+
+    def half(i: int) -> float:
+        return abs(f[i]) * length / 2 + abs(r[i]) * width / 2 + abs(u[i]) * height / 2
+
+    return (half(0), half(1), half(2))
 
 
 def _segment(

@@ -223,6 +223,7 @@ def mjcf_xml(
     hinge, la = catalogue.hinge, catalogue.linear_actuator
 
     # Group origins in the world: core at (0, 0, z0); each moving group at its joint's anchor.
+    # (Adding 0.0 turns a −0.0 into 0.0, so the text stays what it always was.)
     origin: dict[int, tuple[float, float, float]] = {0: (0.0, 0.0, z0)}
     joint_of: dict[int, object] = {}
     for j in lay.joints:
