@@ -45,3 +45,17 @@ GRID_COLLISION = {
         "right": {"type": "brick"},
     },
 }
+
+#: Front brick (0,1,0) → its right brick (1,1,0) → its right brick (1,0,0): a free grid cell (the
+#: core's right slot is empty), but physically that brick sits in the core's corner: the brick at
+#: (1,1,0) spans x 0.0205..0.0615, y 0.0445..0.0855; its right face is at y = 0.0445, so the next
+#: brick spans y 0.0035..0.0445 and x 0.0205..0.0615, inside the core (|x|, |y| ≤ 0.0445).
+OVERLAPPING = {
+    "type": "core",
+    "children": {
+        "front": {
+            "type": "brick",
+            "children": {"right": {"type": "brick", "children": {"right": {"type": "brick"}}}},
+        }
+    },
+}

@@ -163,40 +163,13 @@ def test_cli_aggregate_and_stats_write_the_tables(tmp_path: Path, capsys) -> Non
     )
     assert len(pd.read_csv(runs_csv)) == 12
     out = [str(tmp_path / f"t.{e}") for e in ("csv", "md", "tex")]
-    code = main(
-        [
-            "stats",
-            "--runs",
-            str(runs_csv),
-            "--conditions",
-            "a",
-            "b",
-            "--out-csv",
-            out[0],
-            "--out-md",
-            out[1],
-            "--out-tex",
-            out[2],
-        ]
-    )
-    assert code == 0 and len(pd.read_csv(out[0])) == 9
-    assert (
-        main(
-            [
-                "stats",
-                "--runs",
-                str(runs_csv),
-                "--conditions",
-                "a",
-                "z",
-                "--out-csv",
-                out[0],
-                "--out-md",
-                out[1],
-                "--out-tex",
-                out[2],
-            ]
+
+    def stats(*conditions: str) -> int:
+        return main(
+            ["stats", "--runs", str(runs_csv), "--conditions", *conditions]
+            + ["--out-csv", out[0], "--out-md", out[1], "--out-tex", out[2]]
         )
-        == 2
-    )
+
+    assert stats("a", "b") == 0 and len(pd.read_csv(out[0])) == 9
+    assert stats("a", "z") == 2
     assert "no runs of condition 'z'" in capsys.readouterr().err

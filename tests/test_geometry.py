@@ -9,26 +9,12 @@ brick 0.041 × 0.041 × 0.0355; hinge frame 0.022 × 0.03575 × 0.010, servo 0.0
 from __future__ import annotations
 
 import pytest
-from named_bodies import PLUS, SPIDER, WITH_LINEAR_ACTUATORS
+from named_bodies import OVERLAPPING, PLUS, SPIDER, WITH_LINEAR_ACTUATORS
 
 from evomorph.body.geometry import layout, overlapping_modules
 from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE
 from evomorph.body.tree import parse_body
-
-# front brick (0,1,0) → its right brick (1,1,0) → its right brick (1,0,0): a free grid cell (the
-# core's right slot is empty), but physically that brick sits in the core's corner: the brick at
-# (1,1,0) spans x 0.0205..0.0615, y 0.0445..0.0855; its right face is at y = 0.0445, so the next
-# brick spans y 0.0035..0.0445 and x 0.0205..0.0615, inside the core (|x|, |y| ≤ 0.0445).
-OVERLAPPING = {
-    "type": "core",
-    "children": {
-        "front": {
-            "type": "brick",
-            "children": {"right": {"type": "brick", "children": {"right": {"type": "brick"}}}},
-        }
-    },
-}
 
 
 def _layout(data, catalogue=DEFAULT_CATALOGUE):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from named_bodies import OVERLAPPING
 
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
@@ -26,17 +27,6 @@ MIXED = {
         "front": {"type": "hinge", "children": {"front": {"type": "brick"}}},
         "right": {"type": "linear_actuator", "children": {"front": {"type": "brick"}}},
         "left": {"type": "hinge", "orientation": 90, "children": {"front": {"type": "hinge"}}},
-    },
-}
-#: back brick → its right → its right again lands next to the core: the grid cells differ but
-#: the 4.1 cm brick intrudes into the 8.9 cm core.
-OVERLAPPING = {
-    "type": "core",
-    "children": {
-        "back": {
-            "type": "brick",
-            "children": {"right": {"type": "brick", "children": {"right": {"type": "brick"}}}},
-        }
     },
 }
 

@@ -68,8 +68,8 @@ def project(tmp_path: Path) -> Path:
     return _copy_workflow(tmp_path / "project")
 
 
-def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.DataFrame]]:
-    """Terrain files, run folders (all four outputs) and the aggregate tables, oldest first."""
+def _plain_terrain(project: Path) -> Path:
+    """results/terrains/ with the plain terrain in it, as `make_terrain` writes it."""
     terrains = project / "results" / "terrains"
     terrains.mkdir(parents=True)
     subprocess.run(
@@ -77,6 +77,12 @@ def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.Data
         check=True,
         capture_output=True,
     )
+    return terrains
+
+
+def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.DataFrame]]:
+    """Terrain files, run folders (all four outputs) and the aggregate tables, oldest first."""
+    terrains = _plain_terrain(project)
     subprocess.run(
         [
             "evomorph",
@@ -151,13 +157,7 @@ def test_make_terrain(project: Path) -> None:
 
 
 def test_evolve_population_and_resume(project: Path) -> None:
-    terrains = project / "results" / "terrains"
-    terrains.mkdir(parents=True)
-    subprocess.run(
-        ["evomorph", "terrain", "--kind", "plain", str(terrains / "plain.npz")],
-        check=True,
-        capture_output=True,
-    )
+    _plain_terrain(project)
     target = "results/runs/plain_la/seed_2/history.parquet"
     _run_rule_alone(project, "evolve_population", target)
     run_dir = project / "results/runs/plain_la/seed_2"

@@ -133,7 +133,7 @@ def _f(v: float) -> str:
 
 
 def _vec(v) -> str:
-    return " ".join([repr(float(x)) for x in v])
+    return " ".join([_f(x) for x in v])
 
 
 @functools.lru_cache(maxsize=16)
