@@ -19,6 +19,8 @@ models (no control, no Python loop), and reports
   assuming two free cores (what the study costs when nothing else runs);
 * ``T_cpu_s_per_eval_1``, ``T_cpu_ratio_to_raw``: CPU-time versions, and the load average, so
   that a run on a busy machine can be recognised;
+* ``mujoco_timers_off``: whether MuJoCo's profiling timers were off (`evomorph.sim.timers`), for
+  the evaluator and for raw stepping alike;
 * ``T_cpu_ratio_to_raw_controlled``: evaluator vs the same models stepped with their CPG
   controls from a minimal loop: the evaluator's own overhead, separated from the extra physics
   cost of robots that move (raw stepping leaves them resting).
@@ -44,6 +46,7 @@ from evomorph.brain.weights import CpgWeights
 from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, prepare
 from evomorph.sim.random_bodies import random_body
 from evomorph.sim.terrain import plain_terrain, rough_terrain
+from evomorph.sim.timers import timers_off
 
 PAPER_EVALUATIONS = 906_000
 SEED = 20220601
@@ -90,12 +93,13 @@ def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float
                 wall["one"] += t1 - t0
                 used["one"] += c1 - c0
                 data = mujoco.MjData(prepared.model)
-                t0, c0 = clock(), cpu()
-                mujoco.mj_step(prepared.model, data, settings.total_steps)
-                t1, c1 = clock(), cpu()
+                with timers_off():  # as the evaluator steps
+                    t0, c0 = clock(), cpu()
+                    mujoco.mj_step(prepared.model, data, settings.total_steps)
+                    t1, c1 = clock(), cpu()
+                    used["controlled"] += _controlled_cpu_s(prepared, per_tick)
                 wall["raw"] += t1 - t0
                 used["raw"] += c1 - c0
-                used["controlled"] += _controlled_cpu_s(prepared, per_tick)
             t0 = clock()
             results_two = two.evaluate(robots)
             rate_two = len(robots) / (clock() - t0)
@@ -166,6 +170,8 @@ def main() -> None:
         "load_average_1min_before": round(os.getloadavg()[0], 2),
         "two_process_probe": round(two_process_probe(), 3),
     }
+    with timers_off() as off:
+        out["mujoco_timers_off"] = off  # as in the evaluator and in raw stepping
     terrains = {"plain": plain_terrain(), "rough": rough_terrain(seed=1)}
     for name, terrain in terrains.items():
         rates = _evaluator_rates(terrain, settings, robots, args.repeats)

@@ -272,3 +272,29 @@ def test_in_process_batches_hold_blas_to_one_thread(monkeypatch) -> None:
             assert all(r.valid for r in one.evaluate([_robot(SNAKE), _robot(SNAKE, seed=1)]))
     assert len(seen) == 4 and all(threads and set(threads) == {1} for threads in seen)
     assert blas_threads() == before
+
+
+def test_in_process_evaluation_runs_without_mujoco_timers(monkeypatch) -> None:
+    """The profiling timers cost ~11 % of a step and nothing reads them: off while a batch is
+    evaluated in this process, on again afterwards; results are the same either way."""
+    import evomorph.sim.evaluator as evaluator_module
+
+    timed: list[float] = []
+    real = evaluator_module.run_episode
+
+    def spy(prepared, settings, **kw):
+        data = mujoco.MjData(prepared.model)
+        result = real(prepared, settings, data=data, **kw)
+        timed.append(float(data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration))
+        return result
+
+    settings = SimulationSettings(seconds=0.5)
+    robot = _robot(SNAKE)
+    untimed = evaluate_robot(robot, PLAIN, settings)  # outside an evaluator: timers on
+    monkeypatch.setattr(evaluator_module, "run_episode", spy)
+    with Evaluator(PLAIN, settings, threads=1) as one:
+        (result,) = one.evaluate([robot])
+    assert timed == [0.0]
+    assert result.trajectory_xy.tobytes() == untimed.trajectory_xy.tobytes()
+    evaluate_robot(robot, PLAIN, settings)
+    assert timed[-1] > 0.0

@@ -85,9 +85,11 @@ class CpgNetwork:
         p_t = self.rk4_propagator(step_s).T
         out = np.empty((ticks + 1, 2 * self.size))
         out[0] = self.initial_state()
+        rows = list(out)  # row views, made once
+        dot = np.dot  # the same BLAS product as `matmul`, bit for bit, with less dispatch
         with np.errstate(over="ignore", invalid="ignore"):  # callers check for NaN/inf
             for k in range(ticks):
-                np.matmul(out[k], p_t, out=out[k + 1])
+                dot(rows[k], p_t, out=rows[k + 1])
         return out
 
 

@@ -40,6 +40,7 @@ from evomorph.errors import InputError
 from evomorph.files import read_json
 from evomorph.fitness import directed_locomotion, path_length_m
 from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model
+from evomorph.sim.timers import timers_off
 
 if TYPE_CHECKING:
     from evomorph.sim.terrain import Terrain
@@ -365,7 +366,8 @@ def _init_worker(terrain: Terrain, settings: SimulationSettings) -> None:
 
 def _evaluate_in_worker(robot: Robot) -> EvaluationResult:
     assert _worker_context is not None, "evaluator worker used before its initializer ran"
-    return evaluate_robot(robot, *_worker_context)
+    with timers_off():
+        return evaluate_robot(robot, *_worker_context)
 
 
 def _worker_context_method() -> multiprocessing.context.BaseContext:
@@ -387,7 +389,8 @@ class Evaluator:
     bit-identical for any number of workers. Use as a context manager (or call `close`).
 
     Evaluation keeps BLAS to one thread: its matrices are tiny, and the idle threads of a
-    BLAS pool otherwise spin on the cores the other workers need.
+    BLAS pool otherwise spin on the cores the other workers need. It runs without MuJoCo's
+    profiling timers (`evomorph.sim.timers`): 11 % of a step, and nothing reads them.
     """
 
     def __init__(
@@ -410,7 +413,7 @@ class Evaluator:
         if self.threads == 1 or len(batch) <= 1:
             if self._blas is None:  # inspecting the loaded libraries costs ~0.7 ms: once
                 self._blas = ThreadpoolController()
-            with self._blas.limit(limits=1, user_api="blas"):
+            with self._blas.limit(limits=1, user_api="blas"), timers_off():
                 return [self._one(r) for r in batch]
         if self._pool is None:
             self._pool = ProcessPoolExecutor(
