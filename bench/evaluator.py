@@ -46,7 +46,7 @@ from evomorph.brain.weights import CpgWeights
 from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, prepare
 from evomorph.sim.random_bodies import random_body
 from evomorph.sim.terrain import plain_terrain, rough_terrain
-from evomorph.sim.timers import timers_off
+from evomorph.sim.timers import python_callbacks_set, timers_off
 
 PAPER_EVALUATIONS = 906_000
 SEED = 20220601
@@ -170,8 +170,8 @@ def main() -> None:
         "load_average_1min_before": round(os.getloadavg()[0], 2),
         "two_process_probe": round(two_process_probe(), 3),
     }
-    with timers_off() as off:
-        out["mujoco_timers_off"] = off  # as in the evaluator and in raw stepping
+    # as in the evaluator and in raw stepping (off unless a callback was set from Python)
+    out["mujoco_timers_off"] = not python_callbacks_set()
     terrains = {"plain": plain_terrain(), "rough": rough_terrain(seed=1)}
     for name, terrain in terrains.items():
         rates = _evaluator_rates(terrain, settings, robots, args.repeats)

@@ -16,20 +16,33 @@ from typing import IO, Any
 from evomorph.errors import InputError
 
 
-def read_json(path: str | Path) -> Any:
-    """The decoded JSON of the file ``path``; `InputError` naming the file if it cannot be
-    read or is not JSON."""
+def read_text(path: str | Path, *, error: type[InputError] = InputError) -> str:
+    """The text of the file ``path``; ``error`` naming the file if it cannot be read."""
     p = Path(path)
     try:
-        text = p.read_text()
+        return p.read_text()
     except OSError as exc:
-        raise InputError(f"{p}: cannot read: {exc.strerror}") from None
+        raise error(f"{p}: cannot read: {exc.strerror}") from None
+
+
+def parse_json(text: str, *, error: type[InputError] = InputError) -> Any:
+    """The decoded JSON ``text``; ``error`` ("malformed JSON: ...") if it is not JSON."""
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
-        raise InputError(f"{p}: malformed JSON: {exc}") from None
+        raise error(f"malformed JSON: {exc}") from None
     except RecursionError:
-        raise InputError(f"{p}: malformed JSON: nested too deeply") from None
+        raise error("malformed JSON: nested too deeply") from None
+
+
+def read_json(path: str | Path) -> Any:
+    """The decoded JSON of the file ``path``; `InputError` naming the file if it cannot be
+    read or is not JSON."""
+    text = read_text(path)
+    try:
+        return parse_json(text)
+    except InputError as exc:
+        raise InputError(f"{Path(path)}: {exc}") from None
 
 
 def _target(path: str | Path, make_parents: bool) -> Path:

@@ -19,6 +19,7 @@ from typing import Any
 
 from evomorph.body.modules import MAX_MODULES, ORIENTATIONS, SLOTS, ModuleType
 from evomorph.errors import InputError
+from evomorph.files import parse_json, read_text
 
 
 class BodyError(InputError):
@@ -121,13 +122,7 @@ def parse_body(data: Any) -> BodyNode:
 
 def loads_body(text: str) -> BodyNode:
     """A body tree from JSON text."""
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BodyError(f"malformed JSON: {exc}") from None
-    except RecursionError:
-        raise BodyError("malformed JSON: nested too deeply") from None
-    return parse_body(data)
+    return parse_body(parse_json(text, error=BodyError))
 
 
 def load_body(path: str | Path) -> BodyNode:
@@ -135,10 +130,7 @@ def load_body(path: str | Path) -> BodyNode:
     from evomorph.body.grid import place  # grid builds on this module
 
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise BodyError(f"{path}: cannot read: {exc.strerror}") from None
+    text = read_text(path, error=BodyError)
     try:
         tree = loads_body(text)
         place(tree)  # two modules in one grid cell
