@@ -1,20 +1,24 @@
-"""Brain CPPN decoder (SPEC.md §4–5): one own weight per actuator in `place(tree).actuators`
-order, one coupling per `coupled_pairs` pair, w = 2·c − 1."""
+"""Brain CPPN decoder: one own weight per actuator in `place(tree).actuators` order, one
+coupling per `coupled_pairs` pair, w = 2·c − 1; the CPPN sees Revolve's substrate coordinates
+and the pairs follow Revolve's SDF actuator order."""
 
 from __future__ import annotations
 
 import math
 
 import neat
+import numpy as np
 import pytest
 
 from evomorph.body.grid import place
 from evomorph.body.modules import ModuleType
 from evomorph.body.tree import parse_body
-from evomorph.brain.weights import coupled_pairs
+from evomorph.brain.weights import CpgWeights, coupled_pairs, sdf_order, substrate
+from evomorph.errors import InputError
 from evomorph.genome import brain_space, develop_brain, neat_random
 from evomorph.genome.brain_cppn import develop_brain_cppn
 from evomorph.genome.neat_config import random_state_for
+from evomorph.sim.random_bodies import random_body
 
 SNAKE = {
     "type": "core",
@@ -35,7 +39,7 @@ SNAKE = {
 }
 
 
-def test_queries_use_actuator_cells_and_map_c_to_2c_minus_1():
+def test_queries_use_substrate_coordinates_and_map_c_to_2c_minus_1():
     body = place(parse_body(SNAKE))
     queries = []
 
@@ -45,13 +49,17 @@ def test_queries_use_actuator_cells_and_map_c_to_2c_minus_1():
         return [math.tanh(0.1 * inputs[1] + 0.2 * inputs[2] + 0.3 * inputs[4] - 0.4 * inputs[5])]
 
     weights = develop_brain_cppn(cppn, body)
-    cells = [m.cell for m in body.actuators]
+    cells = [substrate(m.cell) for m in body.actuators]
     pairs = coupled_pairs(body)
     assert len(weights.own) == len(cells) == 5
     assert [(i, j) for i, j, _ in weights.coupling] == list(pairs)
     weights.check_matches(body)
-    own_queries = [q for q in queries if q[1:4] == q[4:7]]
-    assert [q[1:4] for q in own_queries] == cells
+    # own weights first, queried (x, y, z, x, y, z) in the reference's actuator order, then
+    # each pair (first, second) in the reference's order
+    order = sdf_order(body)
+    assert [q[1:] for q in queries] == [cells[k] * 2 for k in order] + [
+        cells[i] + cells[j] for i, j in pairs
+    ]
     for w, c in zip(weights.own, cells, strict=True):
         expected = 2 * math.tanh(0.1 * c[0] + 0.2 * c[1] + 0.3 * c[0] - 0.4 * c[1]) - 1
         assert w == pytest.approx(expected, abs=1e-15)
@@ -60,6 +68,91 @@ def test_queries_use_actuator_cells_and_map_c_to_2c_minus_1():
         expected = 2 * math.tanh(0.1 * a[0] + 0.2 * a[1] + 0.3 * b[0] - 0.4 * b[1]) - 1
         assert w == pytest.approx(expected, abs=1e-15)
     assert all(q[0] == 1.0 for q in queries)
+
+
+#: Core: front brick (0,1,0) → its right hinge P (1,1,0); right hinge Q (1,0,0); back hinge
+#: R (0,−1,0); left brick rolled 90° (−1,0,0) → its right hinge T, which the roll sends down:
+#: F = −x, U = F × U = +y, R = F × U = −z, so T sits at (−1,0,−1).
+ORDERED = {
+    "type": "core",
+    "children": {
+        "front": {"type": "brick", "children": {"right": {"type": "hinge"}}},
+        "right": {"type": "hinge"},
+        "back": {"type": "hinge"},
+        "left": {"type": "brick", "orientation": 90, "children": {"right": {"type": "hinge"}}},
+    },
+}
+
+
+def test_reference_actuator_order_substrate_and_pairs_by_hand():
+    body = place(parse_body(ORDERED))
+    # evomorph numbers breadth first, core slots front, right, back, left: Q, R, P, T
+    assert [m.path for m in body.actuators] == [
+        "children.right",
+        "children.back",
+        "children.front.children.right",
+        "children.left.children.right",
+    ]
+    # Revolve's SDF lists servomotors depth first, slots back, front, right, left: R, P, Q, T
+    assert sdf_order(body) == (1, 2, 0, 3)
+    # substrate = (forward, right, down) = (y, x, −z); by Revolve's update_substrate rules:
+    # Q in the core's RIGHT slot → (0,1,0); R in BACK → (−1,0,0); P: FORWARD then RIGHT →
+    # (1,1,0); T: LEFT (0,−1,0), then the rolled brick's RIGHT slot: R_z(−90)·R_x(90)·(0,1,0)
+    # = (0,0,1) → (0,−1,1)
+    substrates = [substrate(m.cell) for m in body.actuators]
+    assert substrates == [(0, 1, 0), (-1, 0, 0), (1, 1, 0), (0, -1, 1)]
+    # Manhattan ≤ 2: R–Q (2), P–Q (1); not R–P (3), Q–T (3), R–T (3), P–T (4). The first of
+    # each pair comes first in the SDF order: (R, Q) = (1, 0), (P, Q) = (2, 0)
+    assert coupled_pairs(body) == ((1, 0), (2, 0))
+    CpgWeights(own=(0.0,) * 4, coupling=((1, 0, 0.1), (2, 0, 0.3))).check_matches(body)
+    with pytest.raises(InputError, match="reference's actuator order"):
+        CpgWeights(own=(0.0,) * 4, coupling=((0, 1, 0.1), (0, 2, 0.3))).check_matches(body)
+    with pytest.raises(InputError, match="two different oscillators"):
+        CpgWeights(own=(0.0,) * 2, coupling=((1, 1, 0.1),))
+
+
+def _rz(quarter_turns: int) -> np.ndarray:
+    c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][quarter_turns % 4]
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _rx(quarter_turns: int) -> np.ndarray:
+    c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][quarter_turns % 4]
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+#: Revolve's slot index → rotation about z of its step (BACK 180°, FORWARD 0, RIGHT 90, LEFT −90).
+_SLOT_TURN = {"back": 2, "front": 0, "right": 1, "left": -1}
+
+
+def _revolve_servos(node, coords=(0, 0, 0), rotation=None, path=""):
+    """Servomotors as Revolve's SDF lists them, with their substrate coordinates: an
+    independent re-statement of its update_substrate and SDF builder rules."""
+    rotation = np.eye(3, dtype=int) if rotation is None else rotation
+    rotation = rotation @ _rx(node.orientation // 90)
+    out = []
+    for slot in ("back", "front", "right", "left"):
+        if slot not in node.children:
+            continue
+        child = node.children[slot]
+        slot_rotation = rotation @ _rz(_SLOT_TURN[slot])
+        cell = tuple(int(v) for v in np.add(coords, slot_rotation @ (1, 0, 0)))
+        child_path = f"{path}.children.{slot}" if path else f"children.{slot}"
+        if child.type in (ModuleType.HINGE, ModuleType.LINEAR_ACTUATOR):
+            out.append((child_path, cell))
+        out.extend(_revolve_servos(child, cell, slot_rotation, child_path))
+    return out
+
+
+def test_order_and_substrate_match_revolves_rules_on_random_bodies():
+    rng = np.random.default_rng(11)
+    for _ in range(60):
+        tree = random_body(rng, modules=int(rng.integers(2, 11)))
+        body = place(tree)
+        servos = _revolve_servos(tree)
+        assert [body.actuators[k].path for k in sdf_order(body)] == [p for p, _ in servos]
+        by_path = {m.path: m for m in body.actuators}
+        assert [substrate(by_path[p].cell) for p, _ in servos] == [c for _, c in servos]
 
 
 def test_random_brain_genomes_fit_their_bodies_and_stay_in_range():

@@ -1,11 +1,15 @@
-"""The differential CPG (Lan et al.; SPEC.md §4) and its open-loop trajectory.
+"""The differential CPG (Lan et al.) as the reference runs it, and its open-loop trajectory.
 
 One oscillator per actuator i with state (x_i, y_i)::
 
     dx_i/dt = −w_i·y_i + Σ_j c_ij·x_j        dy_i/dt = w_i·x_i
 
-with c skew-symmetric: for a coupled pair i < j, c_ij = +w_ij and c_ji = −w_ij. Every
-oscillator starts at x = +√2/2, y = −√2/2; its output is o_i = tanh(y_i).
+with c skew-symmetric: for a coupled pair (i, j), i before j in the reference's actuator
+order (`evomorph.brain.weights.coupled_pairs`), c_ji = +w_ij and c_ij = −w_ij, so that
+oscillator i pushes j with +w_ij (Revolve's ``DifferentialCPG.cpp``: ``matrix[l1][l2] = w``,
+``matrix[l2][l1] = −w`` for l1 < l2, and ``dx_i += x_j·matrix[j][i]``). Every oscillator
+starts at x = +√2/2, y = −√2/2; its output is o_i = 2/(1 + 2.718^(−2·y_i)) − 1 =
+tanh(ln(2.718)·y_i), the reference's saturation with its e ≈ 2.718.
 
 The system is linear, dz/dt = M·z with z = (x, y), so one classical RK4 step of length h is
 exactly z ← P·z with P = I + hM + (hM)²/2 + (hM)³/6 + (hM)⁴/24; the whole trajectory is a
@@ -13,7 +17,7 @@ sequence of matrix-vector products computed before the physics (the CPG reads no
 
 Timing (as Revolve's controllers do it): at control tick k (time k·h) the CPG is first
 advanced by one step and the new output is held until the next tick, so the output applied
-during [k·h, (k+1)·h) is tanh(y((k+1)·h)).
+during [k·h, (k+1)·h) is o(y((k+1)·h)).
 
 Steering (Lan's frame of reference) only rescales outputs per tick; see `steering_factor`.
 Units: seconds, 1/s for weights, radians for angles.
@@ -32,6 +36,9 @@ from evomorph.brain.weights import CpgWeights
 X0 = math.sqrt(2.0) / 2.0
 Y0 = -math.sqrt(2.0) / 2.0
 
+#: The output's slope: the reference computes 2/(1 + 2.718^(−2y)) − 1, i.e. tanh(y·ln 2.718).
+OUTPUT_SLOPE = math.log(2.718)
+
 #: Exponent of the steering factor s = ((π − |θ|)/π)^STEERING_EXPONENT.
 STEERING_EXPONENT = 7
 
@@ -49,7 +56,8 @@ class CpgNetwork:
 
     @classmethod
     def from_weights(cls, weights: CpgWeights) -> CpgNetwork:
-        """The system matrix of ``weights`` (own weights w_i, couplings (i, j, w_ij), i < j)."""
+        """The system matrix of ``weights`` (own weights w_i; couplings (i, j, w_ij), i before j
+        in the reference's actuator order)."""
         n = weights.size
         own = np.asarray(weights.own, dtype=float)
         m = np.zeros((2 * n, 2 * n))
@@ -57,8 +65,8 @@ class CpgNetwork:
         m[idx, n + idx] = -own  # dx_i/dt ∋ −w_i·y_i
         m[n + idx, idx] = own  # dy_i/dt = w_i·x_i
         for i, j, w in weights.coupling:
-            m[i, j] += w  # dx_i/dt ∋ +w_ij·x_j
-            m[j, i] -= w  # dx_j/dt ∋ −w_ij·x_i (skew-symmetric)
+            m[j, i] += w  # dx_j/dt ∋ +w_ij·x_i
+            m[i, j] -= w  # dx_i/dt ∋ −w_ij·x_j (skew-symmetric)
         return cls(matrix=m)
 
     def derivative(self, state: np.ndarray) -> np.ndarray:
@@ -100,7 +108,7 @@ def control_ticks(seconds: float, control_hz: float) -> int:
 
 
 def cpg_outputs(weights: CpgWeights, *, seconds: float, control_hz: float = 8.0) -> np.ndarray:
-    """Outputs o_i = tanh(y_i) applied during each control tick, shape (ticks, n).
+    """Outputs o_i = tanh(`OUTPUT_SLOPE`·y_i) applied during each control tick, shape (ticks, n).
 
     Row k is held during [k/control_hz, (k+1)/control_hz): the state after k + 1 RK4 steps.
     """
@@ -111,7 +119,7 @@ def cpg_outputs(weights: CpgWeights, *, seconds: float, control_hz: float = 8.0)
     network = CpgNetwork.from_weights(weights)
     ticks = control_ticks(seconds, control_hz)
     z = network.states(ticks, 1.0 / control_hz)
-    return np.tanh(z[1:, network.size :])
+    return np.tanh(OUTPUT_SLOPE * z[1:, network.size :])
 
 
 def steering_factor(theta_rad: float) -> float:

@@ -1,12 +1,21 @@
-"""CPG weights of one robot and which oscillators are coupled (SPEC.md §4).
+"""CPG weights of one robot, the reference's actuator order and which oscillators are coupled.
 
 Oscillators are the body's actuators (hinges and linear actuators) in module order
-(`evomorph.body.grid.Body.actuators`); oscillator i drives actuator i. Two oscillators
-are coupled when their actuators' grid cells are at Manhattan distance ≤ 2.
+(`evomorph.body.grid.Body.actuators`); oscillator i drives actuator i.
+
+The reference (Revolve) numbers the actuators differently: in the order its robot SDF lists the
+servomotors, depth first from the core with a module's children by slot back, front, right,
+left (`sdf_order`). That order decides the direction of each coupling: for a coupled pair
+whose actuator i comes before actuator j in it, dx_j/dt ∋ +w_ij·x_i and dx_i/dt ∋ −w_ij·x_j.
+Two actuators are coupled when their grid cells are at Manhattan distance ≤ 2.
+
+The brain CPPN sees each actuator at the reference's substrate coordinates (`substrate`).
 
 JSON form (in ``best.json`` and ``final_population.json`` as the ``brain`` key)::
 
-    {"own": [w_0, w_1, ...], "coupling": [[i, j, w_ij], ...]}   # i < j, one entry per coupled pair
+    {"own": [w_0, w_1, ...], "coupling": [[i, j, w_ij], ...]}
+
+one coupling entry per coupled pair, i before j in `sdf_order`, in the order of `coupled_pairs`.
 """
 
 from __future__ import annotations
@@ -17,27 +26,62 @@ from typing import Any
 
 import numpy as np
 
-from evomorph.body.grid import Body
+from evomorph.body.grid import Body, Vec
 from evomorph.errors import InputError
 
 #: Actuators whose grid cells are at most this Manhattan distance apart are coupled.
 COUPLING_DISTANCE = 2
 
+#: A module's child slots in the order of the reference's slot indices (pyrevolve
+#: ``Orientation``: BACK 0, FORWARD 1, RIGHT 2, LEFT 3), in which its SDF builder visits them.
+SDF_SLOT_ORDER: tuple[str, ...] = ("back", "front", "right", "left")
+
+
+def substrate(cell: Vec) -> Vec:
+    """The reference's substrate coordinates of the grid cell (x, y, z): (y, x, −z).
+
+    Revolve's ``update_substrate`` steps +x through a module's front slot and +y through its
+    right slot, and a 90° roll sends the right slot to +z, where the same roll here sends it
+    down: its frame is (forward, right, down), and the core faces +y here.
+    """
+    return (cell[1], cell[0], -cell[2])
+
+
+def sdf_order(body: Body) -> tuple[int, ...]:
+    """Indices into ``body.actuators`` in the order the reference's SDF lists its servomotors:
+    depth first (pre-order) from the core, each module's children by `SDF_SLOT_ORDER`."""
+    position = {m.index: k for k, m in enumerate(body.actuators)}
+    out: list[int] = []
+    stack = [0]
+    while stack:
+        module = body.modules[stack.pop()]
+        if module.index in position:
+            out.append(position[module.index])
+        children = sorted(
+            module.children, key=lambda c: SDF_SLOT_ORDER.index(str(body.modules[c].slot))
+        )
+        stack.extend(reversed(children))
+    return tuple(out)
+
 
 def coupled_pairs(body: Body) -> tuple[tuple[int, int], ...]:
-    """Oscillator index pairs (i < j) that are coupled, in lexicographic order."""
-    cells = [m.cell for m in body.actuators]
+    """Coupled oscillator pairs (i, j), indices into ``body.actuators``, i before j in
+    `sdf_order`; listed as the reference lists its coupling weights (by the position of i in
+    `sdf_order`, then of j)."""
+    order = sdf_order(body)
+    cells = [body.actuators[k].cell for k in order]
     return tuple(
-        (i, j)
-        for i in range(len(cells))
-        for j in range(i + 1, len(cells))
-        if sum(abs(a - b) for a, b in zip(cells[i], cells[j], strict=True)) <= COUPLING_DISTANCE
+        (order[p], order[q])
+        for p in range(len(order))
+        for q in range(p + 1, len(order))
+        if sum(abs(a - b) for a, b in zip(cells[p], cells[q], strict=True)) <= COUPLING_DISTANCE
     )
 
 
 @dataclass(frozen=True, kw_only=True)
 class CpgWeights:
-    """Own weights w_i (one per oscillator) and couplings (i, j, w_ij) with i < j (1/s)."""
+    """Own weights w_i (one per oscillator) and couplings (i, j, w_ij), i before j in the
+    reference's actuator order (1/s)."""
 
     own: tuple[float, ...]
     coupling: tuple[tuple[int, int, float], ...] = ()
@@ -45,9 +89,10 @@ class CpgWeights:
     def __post_init__(self) -> None:
         n = len(self.own)
         for i, j, _ in self.coupling:
-            if not (0 <= i < j < n):
+            if not (0 <= i < n and 0 <= j < n and i != j):
                 raise InputError(
-                    f"brain coupling ({i}, {j}) must satisfy 0 <= i < j < {n} (number of actuators)"
+                    f"brain coupling ({i}, {j}) must join two different oscillators "
+                    f"0 ... {n - 1} (number of actuators {n})"
                 )
 
     @property
@@ -66,7 +111,7 @@ class CpgWeights:
         if given != expected:
             raise InputError(
                 f"brain couples {list(given)} but the body's coupled actuator pairs are "
-                f"{list(expected)}"
+                f"{list(expected)} (first of each pair in the reference's actuator order)"
             )
 
     def to_dict(self) -> dict[str, Any]:

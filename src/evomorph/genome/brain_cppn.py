@@ -1,8 +1,10 @@
 """The brain CPPN and its decoder (SPEC.md §4–5): genome + body → CPG weights.
 
-Inputs (1, x1, y1, z1, x2, y2, z2): the grid cells of two actuators; one tanh output c.
-Own weight w_i = 2·c(i, i) − 1, coupling w_ij = 2·c(i, j) − 1 for each coupled pair i < j
-(`evomorph.brain.weights.coupled_pairs`); actuators in `place(tree).actuators` order.
+Inputs (1, x1, y1, z1, x2, y2, z2): the reference's substrate coordinates of two actuators
+(`evomorph.brain.weights.substrate`); one tanh output c. Own weight w_i = 2·c(i, i) − 1,
+coupling w_ij = 2·c(i, j) − 1 for each coupled pair (i, j), i before j in the reference's
+actuator order (`evomorph.brain.weights.coupled_pairs`), as Revolve's ``DifferentialCPG``
+maps its weights (c·(range_ub − range_lb) + range_lb with range_ub = 1).
 A NaN output (possible only with huge identity chains) becomes weight −1 (c = 0).
 """
 
@@ -13,7 +15,7 @@ import math
 from neat.genome import DefaultGenome
 
 from evomorph.body.grid import Body
-from evomorph.brain.weights import CpgWeights, coupled_pairs
+from evomorph.brain.weights import CpgWeights, coupled_pairs, sdf_order, substrate
 from evomorph.genome.cppn import Cppn
 from evomorph.genome.neat_config import CppnOperators, CppnSpace
 
@@ -35,9 +37,11 @@ def _weight(cppn: Cppn, a: tuple[int, int, int], b: tuple[int, int, int]) -> flo
 
 
 def develop_brain_cppn(cppn: Cppn, body: Body) -> CpgWeights:
-    """CPG weights of ``body`` from a compiled brain CPPN."""
-    cells = [m.cell for m in body.actuators]
-    own = tuple(_weight(cppn, c, c) for c in cells)
+    """CPG weights of ``body`` from a compiled brain CPPN, queried in the reference's order:
+    own weights in `sdf_order`, then the couplings in `coupled_pairs` order."""
+    cells = [substrate(m.cell) for m in body.actuators]
+    own_of = {k: _weight(cppn, cells[k], cells[k]) for k in sdf_order(body)}
+    own = tuple(own_of[k] for k in range(len(cells)))
     coupling = tuple((i, j, _weight(cppn, cells[i], cells[j])) for i, j in coupled_pairs(body))
     return CpgWeights(own=own, coupling=coupling)
 
