@@ -57,7 +57,7 @@ def test_parents_are_distinct_tournament_winners():
         select_parents([1.0], random.Random(0))
 
 
-def test_survivors_are_distinct_tournament_winners_not_a_truncation():
+def test_survivors_are_distinct_tournament_winners_over_the_whole_pool():
     n, mu = 15, 10
     fitness = [float(i) for i in range(n)]
     truncation = set(range(n - mu, n))
@@ -66,14 +66,16 @@ def test_survivors_are_distinct_tournament_winners_not_a_truncation():
         chosen = select_survivors(fitness, mu, random.Random(seed))
         assert len(chosen) == mu == len(set(chosen))
         differs += set(chosen) != truncation
-        # replay: each survivor won a binary tournament among those still in the pool
+        # replay (Revolve's multiple_selection): every tournament draws two of all n, with
+        # replacement; a winner already chosen is discarded and the tournament run again
         twin = random.Random(seed)
-        remaining = list(range(n))
-        for c in chosen:
-            a = remaining[twin.randrange(len(remaining))]
-            b = remaining[twin.randrange(len(remaining))]
-            assert c == (a if fitness[a] >= fitness[b] else b)
-            remaining.remove(c)
+        replay: list[int] = []
+        while len(replay) < mu:
+            a, b = twin.randrange(n), twin.randrange(n)
+            w = a if fitness[a] >= fitness[b] else b
+            if w not in replay:
+                replay.append(w)
+        assert chosen == replay
     assert differs > 50  # weaker individuals survive sometimes: not truncation
     # the best is kept far more often than the worst
     best = sum(n - 1 in select_survivors(fitness, mu, random.Random(s)) for s in range(200))
@@ -82,6 +84,25 @@ def test_survivors_are_distinct_tournament_winners_not_a_truncation():
     assert sorted(select_survivors(fitness, n, random.Random(0))) == list(range(n))
     with pytest.raises(InputError):
         select_survivors(fitness, n + 1, random.Random(0))
+
+
+def test_survivor_draws_by_hand():
+    """Two survivors of a pool with fitness [0, 1, 2], the contestants scripted: (2, 2) → 2;
+    (2, 0) → 2 again, already chosen, discarded; (0, 1) → 1. Every draw is from all three
+    (a pool that winners leave would draw the second tournament from {0, 1} only)."""
+
+    class Scripted(random.Random):
+        def __init__(self, draws):
+            super().__init__(0)
+            self.draws = list(draws)
+
+        def randrange(self, n):  # type: ignore[override]
+            assert n == 3  # always the whole pool
+            return self.draws.pop(0)
+
+    rng = Scripted([2, 2, 2, 0, 0, 1])
+    assert select_survivors([0.0, 1.0, 2.0], 2, rng) == [2, 1]
+    assert rng.draws == []
 
 
 def _genome_shape(genome) -> tuple:

@@ -1,8 +1,10 @@
-"""Selection of the steady-state (mu + lambda) EA (SPEC.md §8).
+"""Selection of the steady-state (mu + lambda) EA, as Revolve's ``pyrevolve/evolution``.
 
 Binary tournaments draw two contestants with replacement; the fitter wins, the first drawn
-on a tie. NaN fitness counts as −∞. All functions take indices into a fitness sequence and
-an explicit `random.Random`.
+on a tie (``tournament_selection``). Picking several distinct individuals repeats whole
+tournaments over the whole pool until the winner is one not picked yet
+(``multiple_selection``): for two parents and for the mu survivors alike. NaN fitness counts
+as −∞. All functions take indices into a fitness sequence and an explicit `random.Random`.
 """
 
 from __future__ import annotations
@@ -31,27 +33,34 @@ def binary_tournament(
     return a if _key(fitness[a]) >= _key(fitness[b]) else b
 
 
+def select_distinct(fitness: Sequence[float], count: int, rng: random.Random) -> list[int]:
+    """``count`` distinct winners of binary tournaments over all of ``fitness``, in the order
+    won: a tournament whose winner was picked already is run again."""
+    if not 0 <= count <= len(fitness):
+        raise InputError(f"cannot select {count} distinct individuals from {len(fitness)}")
+    chosen: list[int] = []
+    taken = set()
+    while len(chosen) < count:
+        winner = binary_tournament(fitness, rng)
+        if winner not in taken:
+            taken.add(winner)
+            chosen.append(winner)
+    return chosen
+
+
 def select_parents(fitness: Sequence[float], rng: random.Random) -> tuple[int, int]:
     """Two distinct parents, each the winner of a binary tournament over the population
     (the second tournament is repeated until its winner differs from the first)."""
     if len(fitness) < 2:
         raise InputError("selecting two distinct parents needs a population of at least 2")
-    first = binary_tournament(fitness, rng)
-    while True:
-        second = binary_tournament(fitness, rng)
-        if second != first:
-            return first, second
+    first, second = select_distinct(fitness, 2, rng)
+    return first, second
 
 
 def select_survivors(fitness: Sequence[float], count: int, rng: random.Random) -> list[int]:
-    """``count`` distinct survivors by repeated binary tournaments over the pool; each winner
-    leaves the pool. Indices in the order chosen."""
+    """``count`` distinct survivors of the mu + lambda pool (`select_distinct`): every
+    tournament draws from the whole pool, and a survivor drawn again is drawn anew.
+    Indices in the order chosen."""
     if not 0 <= count <= len(fitness):
         raise InputError(f"cannot select {count} survivors from a pool of {len(fitness)}")
-    remaining = list(range(len(fitness)))
-    chosen: list[int] = []
-    while len(chosen) < count:
-        winner = binary_tournament(fitness, rng, remaining)
-        remaining.remove(winner)
-        chosen.append(winner)
-    return chosen
+    return select_distinct(fitness, count, rng)
