@@ -40,6 +40,9 @@ def test_defaults_are_the_papers_values() -> None:
     assert math.isclose(study.simulation.target_angle_rad, math.pi / 3)
     assert study.conditions["a"].modules == (ModuleType.BRICK, ModuleType.HINGE)
     assert study.experiments["e"].headline == "signed_rank"
+    assert study.evolution.random_streams == "independent"
+    assert study.evolution.reference_bugs == ()
+    assert not study.simulation_settings("a").la_target_metres
 
 
 def test_condition_overrides_reach_the_simulation_settings() -> None:
@@ -51,6 +54,15 @@ def test_condition_overrides_reach_the_simulation_settings() -> None:
     assert not study.conditions["a"].allows_linear_actuator
 
 
+def test_reference_bug_switches_reach_the_settings() -> None:
+    study = study_config_from_dict(
+        minimal(evolution={"reference_bugs": ["la_target_metres"], "random_streams": "common"})
+    )
+    assert study.simulation_settings("a").la_target_metres
+    assert study.simulation_settings("b").la_target_metres
+    assert study.evolution_settings("a", seed=1).random_streams == "common"
+
+
 def test_run_settings_and_terrains_come_from_the_config() -> None:
     study = study_config_from_dict(minimal())
     run = study.evolution_settings("b", seed=7)
@@ -58,6 +70,7 @@ def test_run_settings_and_terrains_come_from_the_config() -> None:
     hills = study.terrain_of("b")
     assert hills.kind == "rough" and hills.size_m == 2.0 and hills.seed == 1
     assert study.terrain_of("a").kind == "plain"
+    assert (run.condition, run.random_streams) == ("b", "independent")
     with pytest.raises(InputError, match="unknown condition 'c'"):
         study.evolution_settings("c", seed=1)
     with pytest.raises(InputError, match="seed must be >= 0"):
@@ -71,6 +84,8 @@ def test_run_settings_and_terrains_come_from_the_config() -> None:
         ({"evolution": {"generatons": 3}}, "config key evolution: unknown key"),
         ({"seeds": []}, "config key seeds"),
         ({"simulation": {"timestep_s": -0.01}}, "config key simulation.timestep_s"),
+        ({"evolution": {"random_streams": "shared"}}, "config key evolution.random_streams"),
+        ({"evolution": {"reference_bugs": ["typo"]}}, r"config key evolution.reference_bugs\[0\]"),
     ],
 )
 def test_bad_values_name_the_key(change, key) -> None:

@@ -187,6 +187,27 @@ def test_linear_actuator_stroke_and_force_override(force: float) -> None:
         assert moved < 0.01  # the reference 0.177 N cannot lift the robot
 
 
+def test_la_target_in_metres_reproduces_the_reference_bug() -> None:
+    """One LA leg and one hinge; outputs o by hand. Corrected: LA target (o + 1)/2 · 0.035 m;
+    the reference's position motor: o m (then the stroke's stops), hinge o rad either way."""
+    tree = parse_body(
+        {
+            "type": "core",
+            "children": {"front": {"type": "hinge"}, "back": {"type": "linear_actuator"}},
+        }
+    )
+    o = np.array([[0.5, 0.5], [-0.2, 0.02]])  # (hinge, LA) per tick
+    for metres, la_target in ((False, [0.02625, 0.01785]), (True, [0.5, 0.02])):
+        settings = SimulationSettings(seconds=0.25, steering=False, la_target_metres=metres)
+        prepared = prepare(_robot(tree), PLAIN, settings)
+        assert prepared.info.actuator_kinds == ("hinge", "linear_actuator")
+        ctrl = prepared.info.ctrl_offset + prepared.info.ctrl_gain * o
+        np.testing.assert_allclose(ctrl[:, 0], [0.5, -0.2], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(ctrl[:, 1], la_target, rtol=0, atol=1e-15)
+        # MuJoCo clamps the LA's control to its stroke: 0.5 m becomes the 0.035 m stop
+        np.testing.assert_allclose(prepared.model.actuator_ctrlrange[1], [0.0, 0.035])
+
+
 def test_invalid_robots_do_not_stop_the_batch() -> None:
     overlapping = parse_body(
         {

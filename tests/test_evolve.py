@@ -20,6 +20,7 @@ import yaml
 
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
 from evomorph.cli import main
+from evomorph.errors import InputError
 from evomorph.evolution import EvolutionSettings, evolve
 
 OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
@@ -166,6 +167,13 @@ def test_corrupt_or_foreign_state_is_refused_naming_the_file(reference, tmp_path
     # another condition
     assert evolve_cli(config, run, condition="plain") == 2
     assert str(state) in capsys.readouterr().err
+    # a state file of version 1 (before the reference's CPG, selection and streams): refused
+    # with the reason
+    state.write_text(json.dumps({**json.loads(good), "version": 1}))
+    assert evolve_cli(config, run) == 2
+    err = capsys.readouterr().err
+    assert str(state) in err and "version 1" in err and "reads version 2" in err
+    assert "survivor selection" in err and "cannot be continued" in err
     # corrupt (truncated) and foreign-format files
     for text in (good[: len(good) // 2], '{"format": "something-else"}', "\x00\xff garbage"):
         state.write_text(text)
@@ -202,6 +210,65 @@ def test_rough_terrain_from_the_config_or_the_workflows_file_is_the_same_run(tmp
     run = tmp_path / "from_file"
     assert evolve_cli(config, run, "--terrain", str(terrain), condition="rough") == 0
     assert outputs(run) == outputs(tmp_path / "generated")
+
+
+def _initial_genomes(study, condition: str) -> list:
+    from evomorph.evolution.loop import _Run
+    from evomorph.genome.neat_config import CppnSpace
+
+    run = _Run(study.evolution_settings(condition, 3), lambda batch: [], Path("unused"), {})
+    return [
+        (CppnSpace.to_dict(i.body_genome), CppnSpace.to_dict(i.brain_genome))
+        for i in run._initial()
+    ]
+
+
+@pytest.mark.parametrize("streams", ["independent", "common"])
+def test_random_streams_of_two_conditions_with_one_seed(tmp_path, streams):
+    """Default: plain and rough runs of seed 3 start from different genomes (streams from
+    (condition, seed)); with random_streams: common they start from the same ones."""
+    from evomorph.config import load_study_config
+
+    config = yaml.safe_load(write_config(tmp_path).read_text())
+    if streams == "common":
+        config["evolution"]["random_streams"] = "common"
+    path = tmp_path / "streams.yaml"
+    path.write_text(yaml.safe_dump(config))
+    study = load_study_config(path)
+    assert study.evolution.random_streams == streams
+    plain, rough = _initial_genomes(study, "plain"), _initial_genomes(study, "rough")
+    assert len(plain) == len(rough) == MU
+    assert (plain == rough) == (streams == "common")
+    assert _initial_genomes(study, "plain") == plain  # and each is reproducible
+    settings = study.evolution_settings("plain", 3)
+    assert settings.identity()["random_streams"] == streams
+    neat, selection = settings.random_state("neat"), settings.random_state("selection")
+    assert neat != selection
+
+
+def test_random_streams_are_a_stable_hash_of_condition_and_seed():
+    """The independent streams are seeded with the SHA-256 of ["evomorph", condition, seed,
+    stream] (not Python's salted hash()), so they are the same in every process."""
+    import hashlib
+
+    settings = EvolutionSettings(population_size=2, offspring_size=1, generations=0, seed=7,
+                                 condition="plain_nola")  # fmt: skip
+    digest = hashlib.sha256(b'["evomorph", "plain_nola", 7, "selection"]').digest()
+    expected = random.Random(int.from_bytes(digest, "big")).random()
+    rng = random.Random()
+    rng.setstate(settings.random_state("selection"))
+    assert rng.random() == expected
+    code = (
+        "from evomorph.evolution import EvolutionSettings as S; import random; r = random.Random();"
+        "r.setstate(S(population_size=2, offspring_size=1, generations=0, seed=7,"
+        " condition='plain_nola').random_state('selection')); print(repr(r.random()))"
+    )
+    env = {**os.environ, "PYTHONHASHSEED": "123"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.stdout.strip() == repr(expected)
+    with pytest.raises(InputError, match="random_streams"):
+        EvolutionSettings(population_size=2, offspring_size=1, generations=0, seed=7,
+                          random_streams="shared")  # fmt: skip
 
 
 class _Crash(RuntimeError):

@@ -122,13 +122,16 @@ class ExperimentConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class EvolutionConfig:
-    """The (mu + lambda) EA: population size mu, offspring lambda, generations."""
+    """The (mu + lambda) EA: population size mu, offspring lambda, generations, and how the
+    runs' random streams are seeded (``random_streams``: independent or common)."""
 
     population_size: int
     offspring_size: int
     generations: int
     crossover: bool
     initial_mutations: int
+    random_streams: str
+    reference_bugs: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -182,6 +185,8 @@ class StudyConfig:
             offspring_size=ev.offspring_size,
             generations=ev.generations,
             seed=seed,
+            condition=self.condition(condition).name,
+            random_streams=ev.random_streams,
             crossover=ev.crossover,
             initial_mutations=ev.initial_mutations,
             modules=self.condition(condition).modules,
@@ -205,6 +210,7 @@ class StudyConfig:
             steering=s.steering,
             fitness_cap=s.fitness_cap,
             catalogue=self.condition(condition).catalogue,
+            la_target_metres="la_target_metres" in self.evolution.reference_bugs,
         )
 
 
@@ -265,7 +271,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
     return StudyConfig(
         seeds=tuple(cfg["seeds"]),
         threads=cfg["threads"],
-        evolution=EvolutionConfig(**ev),
+        evolution=EvolutionConfig(**{**ev, "reference_bugs": tuple(ev["reference_bugs"])}),
         simulation=SimulationConfig(
             seconds=sim["seconds"],
             timestep_s=sim["timestep_s"],

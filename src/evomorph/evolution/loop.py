@@ -4,11 +4,13 @@ Generation 0 is mu random individuals (minimal CPPNs + ``initial_mutations`` mut
 body and brain). Each later generation makes lambda offspring — two distinct parents by
 binary tournaments; body child = mutate(crossover(body1, body2)), brain likewise (or a copy
 of parent 1's genomes before mutation when crossover is off) — evaluates them in one batch,
-and keeps mu survivors from the mu + lambda pool by repeated binary tournaments without
-replacement. Invalid individuals have fitness −inf. Nothing is re-evaluated.
+and keeps mu distinct survivors of the mu + lambda pool, each the winner of a binary
+tournament over the whole pool (a winner chosen already is drawn anew, as the reference
+does). Invalid individuals have fitness −inf. Nothing is re-evaluated.
 
-Two random streams, both derived from the seed and saved in the state file: one for
-neat-python (the global `random` module, swapped in by `neat_random`), one for selection.
+Two random streams, both derived from the condition and the seed (or the seed alone:
+`EvolutionSettings.random_state`) and saved in the state file: one for neat-python (the
+global `random` module, swapped in by `neat_random`), one for selection.
 
 Files in the run directory: ``state/state.json`` (atomic, after every generation),
 ``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end
@@ -41,13 +43,7 @@ from evomorph.evolution.state import load_state, new_state_header
 from evomorph.files import write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
-from evomorph.genome.neat_config import (
-    CppnSpace,
-    neat_random,
-    random_state_for,
-    state_from_json,
-    state_to_json,
-)
+from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
 
 log = logging.getLogger("evomorph.evolve")
 
@@ -185,9 +181,9 @@ class _Run:
         self.brain_space = brain_space(settings.operators)
         self.history = Journal(self.state_dir / "history.jsonl")
         self.evaluations = Journal(self.state_dir / "evaluations.jsonl")
-        self.neat_state = random_state_for(settings.seed, "neat")
+        self.neat_state = settings.random_state("neat")
         self.selection = random.Random()
-        self.selection.setstate(random_state_for(settings.seed, "selection"))
+        self.selection.setstate(settings.random_state("selection"))
         self.generation = -1
         self.next_id = 0
         self.population: list[Individual] = []

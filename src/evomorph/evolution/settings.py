@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+import random
 from dataclasses import dataclass, field
 
 from evomorph.body.modules import ModuleType
 from evomorph.errors import InputError
-from evomorph.genome.neat_config import CppnOperators
+from evomorph.genome.neat_config import CppnOperators, RandomState, random_state_for
+
+#: How a run's random streams are seeded: from (condition, seed), or from the seed alone, so
+#: that runs of different conditions with one seed share their random numbers.
+RANDOM_STREAMS: tuple[str, ...] = ("independent", "common")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -15,12 +22,15 @@ class EvolutionSettings:
 
     ``modules``: the module types the body CPPN may place (a linear actuator only if listed).
     ``crossover``: NEAT crossover (True) or the reference's copy of parent 1 (False).
+    ``condition`` and ``random_streams``: see `random_state`.
     """
 
     population_size: int
     offspring_size: int
     generations: int
     seed: int
+    condition: str = ""
+    random_streams: str = "independent"
     crossover: bool = True
     initial_mutations: int = 10
     modules: tuple[ModuleType, ...] = (ModuleType.BRICK, ModuleType.HINGE)
@@ -41,6 +51,27 @@ class EvolutionSettings:
         object.__setattr__(self, "modules", tuple(ModuleType(m) for m in self.modules))
         if not self.modules or ModuleType.CORE in self.modules:
             raise InputError("evolution modules must list brick/hinge/linear_actuator types")
+        if self.random_streams not in RANDOM_STREAMS:
+            raise InputError(
+                f"evolution random_streams must be one of {', '.join(RANDOM_STREAMS)}, "
+                f"got {self.random_streams!r}"
+            )
+        if not isinstance(self.condition, str):
+            raise InputError(f"evolution condition must be a name, got {self.condition!r}")
+
+    def random_state(self, stream: str) -> RandomState:
+        """The initial state of the run's random stream ``stream`` ("neat", "selection").
+
+        ``independent``: a `random.Random` seeded with the SHA-256 of the JSON of
+        ["evomorph", condition, seed, stream], so that every (condition, seed) run draws its
+        own numbers. ``common``: from (seed, stream) alone (common random numbers: runs of two
+        conditions with one seed start from the same genomes and share selection draws).
+        """
+        if self.random_streams == "common":
+            return random_state_for(self.seed, stream)
+        text = json.dumps(["evomorph", self.condition, self.seed, stream])
+        digest = hashlib.sha256(text.encode()).digest()
+        return random.Random(int.from_bytes(digest, "big")).getstate()
 
     def identity(self) -> dict[str, object]:
         """Everything that determines the run's results, as JSON-ready data."""
@@ -50,6 +81,8 @@ class EvolutionSettings:
             "offspring_size": self.offspring_size,
             "generations": self.generations,
             "seed": self.seed,
+            "condition": self.condition,
+            "random_streams": self.random_streams,
             "crossover": self.crossover,
             "initial_mutations": self.initial_mutations,
             "modules": [str(m) for m in self.modules],

@@ -19,7 +19,17 @@ from typing import Any
 from evomorph.errors import InputError
 
 STATE_FORMAT = "evomorph-evolve-state"
-STATE_VERSION = 1
+STATE_VERSION = 2
+
+#: Why a state file of an older version cannot be resumed: what changed in each version.
+STATE_CHANGES: dict[int, str] = {
+    2: (
+        "version 2 matches the reference's CPG (coupling direction, actuator order, substrate "
+        "coordinates, output function) and survivor selection, and seeds each run's random "
+        "streams from its condition and seed, so a run started before cannot be continued "
+        "with the same results"
+    ),
+}
 
 
 def fingerprint(identity: Mapping[str, Any]) -> str:
@@ -53,10 +63,19 @@ def load_state(path: Path, identity: Mapping[str, Any]) -> dict[str, Any]:
         raise InputError(f"{path}: the state file is corrupt ({exc}); {hint}") from None
     if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
         raise InputError(f"{path}: not an evomorph evolve state file; {hint}")
-    if state.get("version") != STATE_VERSION:
+    version = state.get("version")
+    if version != STATE_VERSION:
+        changes = []
+        if isinstance(version, int) and not isinstance(version, bool):
+            changes = [
+                STATE_CHANGES[v]
+                for v in range(version + 1, STATE_VERSION + 1)
+                if v in STATE_CHANGES
+            ]
+        why = f" ({'; '.join(changes)})" if changes else ""
         raise InputError(
-            f"{path}: state file version {state.get('version')!r}, this evomorph reads "
-            f"version {STATE_VERSION}; {hint}"
+            f"{path}: state file version {version!r}, this evomorph reads version "
+            f"{STATE_VERSION}{why}; {hint}"
         )
     expected = fingerprint(identity)
     if state.get("fingerprint") != expected:

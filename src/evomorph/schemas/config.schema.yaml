@@ -136,6 +136,21 @@ properties:
         type: integer
         minimum: 0
         default: 10
+      random_streams:
+        description: >-
+          independent: each run's random streams come from (condition, seed); common: from
+          the seed alone, so runs of two conditions with one seed share their random numbers
+        enum: [independent, common]
+        default: independent
+      reference_bugs:
+        description: >-
+          bugs of the reference code to reproduce (config/README.md):
+          la_target_metres (the LA's target is the CPG output in metres)
+        type: array
+        items:
+          enum: [la_target_metres]
+        uniqueItems: true
+        default: []
   simulation:
     type: object
     additionalProperties: false

@@ -63,7 +63,9 @@ _BAD_WARNINGS = (
 class SimulationSettings:
     """How robots are simulated: duration (s), physics step (s), control and sampling rates
     (Hz), target direction β0 (rad from +x), steering on/off, fitness cap, module catalogue,
-    friction cone and impratio (see docs/reproduction.md for the choice)."""
+    friction cone and impratio (see docs/reproduction.md for the choice), and
+    ``la_target_metres``: the reference's LA control (target o m instead of (o + 1)/2 ·
+    stroke; `evomorph.sim.mjcf.build_model`)."""
 
     seconds: float = 30.0
     timestep_s: float = 0.005
@@ -75,6 +77,7 @@ class SimulationSettings:
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE
     cone: str = "pyramidal"
     impratio: float = 1.0
+    la_target_metres: bool = False
 
     def __post_init__(self) -> None:
         for name in ("seconds", "timestep_s", "control_hz", "sample_hz", "impratio"):
@@ -225,7 +228,12 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
         return problem
     robot.brain.check_matches(body)
     model, info = build_model(
-        body, terrain, settings.catalogue, physics=settings.physics, body_layout=lay
+        body,
+        terrain,
+        settings.catalogue,
+        physics=settings.physics,
+        body_layout=lay,
+        la_target_metres=settings.la_target_metres,
     )
     n = len(info.actuator_modules)
     ticks = control_ticks(settings.seconds, settings.control_hz)

@@ -88,8 +88,9 @@ class ModelInfo:
 
     Actuators are in oscillator order (the body's actuators in module order). The control
     of actuator i for CPG output o is ``ctrl_offset[i] + ctrl_gain[i]·o`` (hinge: o rad; LA:
-    (o + 1)/2 · stroke m); MuJoCo clamps it to the actuator's ctrlrange. ``side[i]`` is the
-    sign of the actuator's grid x (+1 right, −1 left, 0 on the midline), used by steering.
+    (o + 1)/2 · stroke m, or o m with ``la_target_metres``); MuJoCo clamps it to the
+    actuator's ctrlrange. ``side[i]`` is the sign of the actuator's grid x (+1 right, −1
+    left, 0 on the midline), used by steering.
     """
 
     xml: str
@@ -327,9 +328,14 @@ def build_model(
     *,
     physics: PhysicsOptions = PhysicsOptions(),
     body_layout: BodyLayout | None = None,
+    la_target_metres: bool = False,
 ) -> tuple[mujoco.MjModel, ModelInfo]:
     """Compile ``body`` on ``terrain``: the MuJoCo model (height field data filled in) and its
-    `ModelInfo`. Does not check for overlapping modules (see `body_problem`)."""
+    `ModelInfo`. Does not check for overlapping modules (see `body_problem`).
+
+    ``la_target_metres`` reproduces the reference's LA control: its position motor takes the
+    output o as the target in metres, as for a hinge in radians, so a 3.5 cm stroke sits
+    at one of its stops unless 0 ≤ o ≤ 0.035 (`SimulationSettings.la_target_metres`)."""
     xml, lay, z0 = mjcf_xml(body, terrain, catalogue, physics=physics, body_layout=body_layout)
     model = mujoco.MjModel.from_xml_string(xml)
     if terrain.kind != "plain":
@@ -342,8 +348,8 @@ def build_model(
             offsets.append(0.0)
             kinds.append("hinge")
         else:
-            gains.append(stroke / 2.0)
-            offsets.append(stroke / 2.0)
+            gains.append(1.0 if la_target_metres else stroke / 2.0)
+            offsets.append(0.0 if la_target_metres else stroke / 2.0)
             kinds.append("linear_actuator")
         side.append(float(np.sign(m.cell[0])))
     core_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, CORE_BODY)
