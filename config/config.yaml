@@ -48,11 +48,11 @@ experiments:
   exp1_linear_actuator:
     title: "Experiment 1: LA vs. No LA (plain)"
     conditions: [plain_la, plain_nola]
-    headline: signed_rank
+    headline: rank_sum
   exp2_environment:
     title: "Experiment 2: Plain vs. Rough (no LA)"
     conditions: [plain_nola, rough_nola]
-    headline: signed_rank
+    headline: rank_sum
 
 analysis:
   alpha: 0.05

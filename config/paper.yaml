@@ -85,15 +85,15 @@ experiments:
   exp1_linear_actuator:
     title: "Experiment 1: LA vs. No LA (plain)"
     conditions: [plain_la, plain_nola]
-    headline: signed_rank
+    headline: rank_sum
   exp2_environment:
     title: "Experiment 2: Plain vs. Rough (no LA)"
     conditions: [plain_nola, rough_nola]
-    headline: signed_rank
+    headline: rank_sum
   exp3_la_rough:
     title: "Experiment 3: Plain vs. Rough (with LA)"
     conditions: [plain_la, rough_la]
-    headline: signed_rank
+    headline: rank_sum
   # exp4_strong_la:
   #   title: "Strong LA vs. No LA (plain)"
   #   conditions: [plain_la_strong, plain_nola]

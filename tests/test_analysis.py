@@ -52,16 +52,37 @@ def test_aggregate_takes_the_last_generation_and_ignores_invalid_fitness(tmp_pat
         [RunSource(condition="x", seed=9, seed_index=0, history=path)]
     )
     last = h[h["generation"] == 2]
-    finite = last["fitness"][np.isfinite(last["fitness"])]
+    valid = last[np.isfinite(last["fitness"])]
     row = runs.iloc[0]
     assert (row["generation"], row["population"], row["invalid"]) == (2, 4, 1)
-    assert row["mean_fitness"] == pytest.approx(finite.mean())
-    assert row["max_fitness"] == pytest.approx(finite.max())
-    assert row["symmetry"] == pytest.approx(last["symmetry"].mean())
-    assert row["bricks"] == pytest.approx(last["bricks"].mean())
+    assert row["mean_fitness"] == pytest.approx(valid["fitness"].mean())
+    assert row["max_fitness"] == pytest.approx(valid["fitness"].max())
+    assert row["symmetry"] == pytest.approx(valid["symmetry"].mean())
+    assert row["bricks"] == pytest.approx(valid["bricks"].mean())
     assert list(progression["generation"]) == [0, 1, 2]
     g0 = h[h["generation"] == 0]
     assert progression.iloc[0]["linear_actuators"] == pytest.approx(g0["linear_actuators"].mean())
+
+
+def test_run_means_leave_out_invalid_individuals_by_hand(tmp_path: Path) -> None:
+    # Generation 0: sizes 2, 4 (valid) and 10 (fitness -inf); generation 1: nobody is valid.
+    h = history(2, generations=1, mu=3)
+    h["fitness"] = [0.5, 1.5, -math.inf, -math.inf, -math.inf, -math.inf]
+    h["size"] = [2, 4, 10, 3, 3, 3]
+    h["branching"] = [0.2, 0.4, 1.0, 0.5, 0.5, 0.5]
+    h["linear_actuators"] = [0, 2, 7, 1, 1, 1]
+    path = tmp_path / "history.parquet"
+    h.to_parquet(path)
+    runs, progression = aggregate_runs(
+        [RunSource(condition="x", seed=2, seed_index=0, history=path)]
+    )
+    g0 = progression.iloc[0]
+    assert (g0["population"], g0["invalid"]) == (3, 1)
+    assert g0["size"] == 3.0 and g0["branching"] == pytest.approx(0.3)
+    assert g0["linear_actuators"] == 1.0 and g0["mean_fitness"] == 1.0
+    last = runs.iloc[0]
+    assert (last["population"], last["invalid"]) == (3, 3)
+    assert math.isnan(last["size"]) and math.isnan(last["mean_fitness"])
 
 
 def test_aggregate_rejects_missing_columns_and_duplicates(tmp_path: Path) -> None:
@@ -106,7 +127,7 @@ def test_tables_bold_significant_p_and_keep_the_paper_rows(tmp_path: Path) -> No
         TableSpec(title="", condition_a="a", condition_b="b", headline="t_test", alpha=0.05)
 
 
-def test_progression_envelope_is_mean_and_quartiles_over_runs() -> None:
+def test_progression_envelope_is_median_and_quartiles_over_runs() -> None:
     prog = pd.DataFrame(
         {
             "condition": ["a"] * 4,
@@ -116,8 +137,12 @@ def test_progression_envelope_is_mean_and_quartiles_over_runs() -> None:
         }
     )
     env = progression_envelope(prog, "mean_fitness").iloc[0]
-    assert env["mean"] == 4.0 and env["runs"] == 4
+    assert env["median"] == 2.5 and env["runs"] == 4  # not the mean, 4.0
+    # R's quantile(type 7): 1 + 0.75 (2 - 1) and 3 + 0.25 (10 - 3).
     assert env["q25"] == pytest.approx(1.75) and env["q75"] == pytest.approx(4.75)
+    prog.loc[3, "mean_fitness"] = float("nan")  # a run without a valid individual
+    env = progression_envelope(prog, "mean_fitness").iloc[0]
+    assert env["median"] == 2.0 and env["runs"] == 3
 
 
 def test_figures_are_byte_identical_on_rerun(tmp_path: Path) -> None:

@@ -39,7 +39,7 @@ def test_defaults_are_the_papers_values() -> None:
     assert study.simulation.seconds == 30.0 and study.simulation.timestep_s == 0.005
     assert math.isclose(study.simulation.target_angle_rad, math.pi / 3)
     assert study.conditions["a"].modules == (ModuleType.BRICK, ModuleType.HINGE)
-    assert study.experiments["e"].headline == "signed_rank"
+    assert study.experiments["e"].headline == "rank_sum"  # the test the authors' code ran
 
 
 def test_condition_overrides_reach_the_simulation_settings() -> None:
@@ -99,6 +99,8 @@ def test_the_shipped_configs_validate() -> None:
     assert len(paper.seeds) == 20 and paper.evolution.population_size == 100
     assert paper.evolution.offspring_size == 50 and paper.evolution.generations == 300
     assert len(paper.experiments) == 3
+    for study in (default, paper):
+        assert {e.headline for e in study.experiments.values()} == {"rank_sum"}
 
 
 def test_unreadable_and_malformed_files_name_the_file(tmp_path) -> None:

@@ -16,7 +16,6 @@ import pandas as pd
 import pytest
 import yaml
 from matplotlib.image import imread
-from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).parent))
 from synthetic_runs import write_run  # noqa: E402
@@ -203,20 +202,35 @@ def test_aggregate_runs(project: Path) -> None:
     assert len(progression) == len(CONDITIONS) * len(SEEDS) * 2
 
 
+def _exact_p_2_vs_2(a, b) -> float:
+    """R's exact two-sided rank-sum p for 2 vs 2 distinct values: W = #(a_i > b_j) has the
+    distribution 0, 1, 2, 2, 3, 4 over the 6 ways to split the pooled ranks."""
+    w = sum(x > y for x in a for y in b)
+    w_all = [0, 1, 2, 2, 3, 4]
+    tail = min(sum(v <= w for v in w_all), sum(v >= w for v in w_all)) / 6
+    return min(1.0, 2 * tail)
+
+
 def test_compute_stats(project: Path) -> None:
     _synthetic_study(project)
-    _run_rule_alone(project, "compute_stats", "results/tables/exp2.csv")
+    _run_rule_alone(project, "compute_stats", "results/tables/exp2.csv", "results/tables/exp1.md")
     table = pd.read_csv(project / "results/tables/exp2.csv").set_index("measure")
     runs = pd.read_csv(project / "results/aggregate/runs.csv")
     a = runs[runs["condition"] == "plain_nola"].sort_values("seed_index")["branching"]
     b = runs[runs["condition"] == "rough_nola"].sort_values("seed_index")["branching"]
-    assert table.loc["branching", "rank_sum_p"] == pytest.approx(stats.mannwhitneyu(a, b).pvalue)
-    assert table.loc["branching", "signed_rank_p"] == pytest.approx(stats.wilcoxon(a, b).pvalue)
+    assert table.loc["branching", "rank_sum_p"] == pytest.approx(_exact_p_2_vs_2(a, b))
+    assert table.loc["branching", "rank_sum_method"] == "exact"
+    # Two pairs of the same sign: V = 3, p = 2 / 2^2 = 0.5; of opposite signs: p = 1.
+    same_sign = np.sign(a.to_numpy() - b.to_numpy()).sum() != 0
+    assert table.loc["branching", "signed_rank_p"] == pytest.approx(0.5 if same_sign else 1.0)
     assert "only 2 pairs" in table.loc["branching", "note"]
     assert list(table.index)[-1] == "mean_fitness" and len(table) == 9
     md = (project / "results/tables/exp2.md").read_text()
     assert "| Relative number of limbs |" in md and "p <" in md
-    assert "Mann–Whitney U" in md.splitlines()[0]  # exp2's headline is rank_sum
+    assert "Headline test (p <): Wilcoxon signed-rank" in md.splitlines()[0]  # exp2's choice
+    assert "ran R's unpaired wilcox.test" in md.splitlines()[0]
+    exp1 = (project / "results/tables/exp1.md").read_text().splitlines()[0]
+    assert "Headline test (p <): Wilcoxon rank-sum" in exp1  # the default
     tex = (project / "results/tables/exp2.tex").read_text()
     assert r"\toprule" in tex and r"\bottomrule" in tex and "Absolute size" in tex
 

@@ -207,7 +207,7 @@ def _add_analysis_parsers(sub) -> None:
     p.add_argument("--runs", required=True, metavar="RUNS.csv", help="from `evomorph aggregate`")
     p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
     p.add_argument("--title", default="")
-    p.add_argument("--headline", choices=["signed_rank", "rank_sum"], default="signed_rank")
+    p.add_argument("--headline", choices=["signed_rank", "rank_sum"], default="rank_sum")
     p.add_argument("--alpha", type=float, default=0.05)
     p.add_argument("--out-csv", required=True, metavar="TABLE.csv")
     p.add_argument("--out-md", required=True, metavar="TABLE.md")
@@ -233,7 +233,7 @@ def _add_analysis_parsers(sub) -> None:
             help="all conditions of the study, in order, so colours agree across figures",
         )
 
-    q = figure("progression", "mean fitness / no. of LAs over generations", _figures_progression)
+    q = figure("progression", "median fitness / no. of LAs over generations", _figures_progression)
     q.add_argument("--progression", required=True, metavar="PROGRESSION.csv")
     q.add_argument("--measure", choices=["fitness", "linear_actuators"], default="fitness")
     conditions(q)

@@ -32,6 +32,6 @@ experiments:
     conditions: [plain_la, plain_nola]
   exp2:
     conditions: [plain_nola, rough_nola]
-    headline: rank_sum
+    headline: signed_rank
 analysis:
   best_per_condition: 2

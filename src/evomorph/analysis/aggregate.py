@@ -1,14 +1,17 @@
-"""Aggregate evolution records (SPEC.md §10): one row per run from its last generation, and the
-per-generation progression of every run.
+"""Aggregate evolution records: one row per run from its last generation, and the per-generation
+progression of every run.
 
 Input is each run's ``history.parquet`` (one row per individual of each generation's population
-after selection; columns in docs/architecture.md). Fitness statistics use the finite fitness values
-only (invalid individuals have fitness −inf); descriptor and module-count means are over the
-whole population, as in the paper.
+after selection; columns in docs/architecture.md). Every mean (fitness, descriptors, module
+counts) is over the valid individuals only, those with a finite fitness (invalid ones have fitness
+−inf): the reference's ``experiments/EC_students/plots.R:203`` drops the individuals without a
+fitness before it averages per run and generation (line 230). The ``invalid`` column counts the
+individuals left out; a generation without a valid individual has NaN means.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,28 +39,22 @@ class RunSource:
     history: Path
 
 
-def _fitness_stats(fitness: pd.Series) -> tuple[float, float, int]:
-    values = fitness.to_numpy(dtype=float)
-    finite = values[np.isfinite(values)]
-    if finite.size == 0:
-        return float("nan"), float("nan"), int(values.size)
-    return float(finite.mean()), float(finite.max()), int(values.size - finite.size)
-
-
 def _summaries(history: pd.DataFrame) -> pd.DataFrame:
-    """Per generation: population size, mean/max finite fitness, invalid count, means."""
+    """Per generation: population size, invalid count, and the mean/max fitness and the means
+    of the descriptors and counts over the valid individuals."""
     rows = []
     for generation, group in history.groupby("generation", sort=True):
-        mean_f, max_f, invalid = _fitness_stats(group["fitness"])
+        fitness = group["fitness"].to_numpy(dtype=float)
+        valid = group[np.isfinite(fitness)]
         row: dict[str, float | int] = {
             "generation": int(generation),
             "population": len(group),
-            "invalid": invalid,
-            "mean_fitness": mean_f,
-            "max_fitness": max_f,
+            "invalid": len(group) - len(valid),
+            "mean_fitness": float(valid["fitness"].mean()) if len(valid) else math.nan,
+            "max_fitness": float(valid["fitness"].max()) if len(valid) else math.nan,
         }
         for name in (*DESCRIPTOR_NAMES, *COUNT_NAMES):
-            row[name] = float(group[name].astype(float).mean())
+            row[name] = float(valid[name].astype(float).mean()) if len(valid) else math.nan
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -1,6 +1,11 @@
 """The paper's figures (SPEC.md §10), as PNG and PDF with fixed metadata so that a rerun writes
-the same bytes: fitness and linear-actuator progression with quartile envelopes, descriptor box
-plots, the best morphologies, the environments, the module set and the EA-parameter table.
+the same bytes: fitness and linear-actuator progressions with quartile envelopes, descriptor box
+plots, the best morphologies, the environments, the module set and the EA-parameter
+table.
+
+Progressions are drawn as the reference's ``experiments/EC_students/plots.R`` draws them: per
+generation the median over runs of each run's population mean (lines 265, 324), shaded between the
+runs' 25 % and 75 % quantiles (lines 282-284, 320-322; R's default quantile, which is pandas').
 
 Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's style.
 """
@@ -79,17 +84,32 @@ def _check_conditions(frame: pd.DataFrame, conditions: Sequence[str], what: str)
 
 
 def progression_envelope(progression: pd.DataFrame, measure: str) -> pd.DataFrame:
-    """Per condition and generation: the mean over runs of ``measure`` and its lower and upper
-    quartiles over runs (columns condition, generation, mean, q25, q75, runs)."""
+    """Per condition and generation: the median over runs of ``measure`` (a per-run mean) and
+    its lower and upper quartiles over runs (columns condition, generation, median, q25, q75,
+    runs); runs with NaN (no valid individual) do not count."""
     _require(progression, ["condition", "seed", "generation", measure], "progression")
     grouped = progression.groupby(["condition", "generation"], sort=False)[measure]
     out = grouped.agg(
-        mean="mean",
+        median="median",
         q25=lambda s: s.quantile(0.25),
         q75=lambda s: s.quantile(0.75),
         runs="count",
     )
     return out.reset_index()
+
+
+def _draw_envelopes(
+    ax,
+    env: pd.DataFrame,
+    conditions: Sequence[str],
+    palette: Mapping[str, tuple[float, float, float]],
+) -> None:
+    for condition in conditions:
+        part = env[env["condition"] == condition].sort_values("generation")
+        color = palette[condition]
+        runs = int(part["runs"].max())
+        ax.fill_between(part["generation"], part["q25"], part["q75"], color=color, alpha=0.25)
+        ax.plot(part["generation"], part["median"], color=color, label=f"{condition} ({runs} runs)")
 
 
 def plot_progression(
@@ -102,7 +122,7 @@ def plot_progression(
     title: str = "",
     palette: Mapping[str, tuple[float, float, float]] | None = None,
 ) -> list[Path]:
-    """Mean over runs of a per-run measure (e.g. ``mean_fitness``, ``linear_actuators``) over
+    """Median over runs of a per-run measure (e.g. ``mean_fitness``, ``linear_actuators``) over
     generations, one curve per condition, shaded between the lower and upper quartiles."""
     paths = check_outputs(out)
     _require(progression, ["condition"], "progression")
@@ -112,14 +132,7 @@ def plot_progression(
     with _style(), _context():
         fig = Figure(figsize=(4.2, 3.0))
         ax = fig.add_subplot()
-        for condition in conditions:
-            part = env[env["condition"] == condition].sort_values("generation")
-            color = palette[condition]
-            runs = int(part["runs"].max())
-            ax.fill_between(part["generation"], part["q25"], part["q75"], color=color, alpha=0.25)
-            ax.plot(
-                part["generation"], part["mean"], color=color, label=f"{condition} ({runs} runs)"
-            )
+        _draw_envelopes(ax, env, conditions, palette)
         ax.set_xlabel("generation")
         ax.set_ylabel(ylabel)
         if title:

@@ -1,9 +1,18 @@
-"""Per-experiment statistics (SPEC.md §10): for each of the 8 descriptors and fitness, the
-Wilcoxon signed-rank test (runs paired by seed index, two-sided, as the paper) and the Wilcoxon
-rank-sum / Mann–Whitney U test (runs are independent), their effect sizes, and Holm-adjusted
-p-values over the rows.
+"""Per-experiment statistics: for each of the 8 descriptors and fitness, the Wilcoxon rank-sum
+test (runs are independent; the test the authors' code ran, see below) and the Wilcoxon
+signed-rank test (runs paired by seed index; the test the paper's text names), their effect sizes,
+and Holm-adjusted p-values over the rows.
 
-The tests are scipy.stats'; only the effect sizes and the Holm step-down are computed here.
+Both tests are computed as R's ``wilcox.test`` computes them with its defaults (R up to 4.5:
+two-sided, ``exact = NULL``, ``correct = TRUE``): the paper's p-values come from ggsignif's
+``geom_signif(test = "wilcox.test")`` in the reference's ``experiments/EC_students/plots.R:424``,
+which calls ``wilcox.test(group_1, group_2)``, the unpaired rank-sum test. R uses the exact null
+distribution when both samples have fewer than 50 values and there are no ties (signed-rank: fewer
+than 50 non-zero differences, no zero and no tie), otherwise the normal approximation with the
+tie-corrected variance and a continuity correction of 0.5 towards the mean; two-sided
+p = min(1, 2 · min(lower, upper)). scipy.stats computes each of these branches; only the choice
+of branch, the effect sizes and the Holm step-down are done here.
+
 Degenerate cases give NaN with a note instead of an exception: fewer than two values per group,
 all paired differences zero, all values equal. With fewer than 6 pairs the signed-rank test
 cannot reach p < 0.05 (two-sided); its p is still given, with a note.
@@ -14,6 +23,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -40,6 +50,10 @@ MEASURE_LABELS: dict[str, str] = {
 TESTS: tuple[str, ...] = ("signed_rank", "rank_sum")
 #: Fewest pairs with which a two-sided signed-rank test can reach p < 0.05.
 MIN_PAIRS_FOR_5_PERCENT = 6
+#: R's wilcox.test uses the exact distribution only for samples smaller than this.
+R_EXACT_BELOW = 50
+#: How a p-value was computed (the CSV's ``*_method`` columns).
+EXACT, NORMAL = "exact", "normal"
 
 STATS_COLUMNS: tuple[str, ...] = (
     "measure",
@@ -55,10 +69,12 @@ STATS_COLUMNS: tuple[str, ...] = (
     "signed_rank_p",
     "signed_rank_p_holm",
     "signed_rank_effect",
+    "signed_rank_method",
     "rank_sum_statistic",
     "rank_sum_p",
     "rank_sum_p_holm",
     "rank_sum_effect",
+    "rank_sum_method",
     "note",
 )
 
@@ -106,6 +122,75 @@ def _quiet(func, *args, **kwargs):
         return func(*args, **kwargs)
 
 
+@dataclass(frozen=True, kw_only=True)
+class WilcoxonResult:
+    """One test: R's statistic (W of the rank-sum test, V of the signed-rank test), the two-sided
+    p-value, and whether it came from the exact distribution or the normal approximation."""
+
+    statistic: float
+    p: float
+    method: str
+
+
+def _has_ties(values: np.ndarray) -> bool:
+    return bool(np.unique(values).size < values.size)
+
+
+def rank_sum_test(x: Sequence[float], y: Sequence[float]) -> WilcoxonResult:
+    """R's ``wilcox.test(x, y)``: W = the U statistic of ``x`` (ranks of ``x`` in the pooled
+    sample minus n_x (n_x + 1) / 2); exact if both samples have fewer than 50 values and no value
+    occurs twice in the pooled sample, else normal with tie-corrected variance and continuity
+    correction. NaN values are dropped first, as R drops NA."""
+    a = np.asarray(x, dtype=float)
+    b = np.asarray(y, dtype=float)
+    a, b = a[~np.isnan(a)], b[~np.isnan(b)]
+    if a.size < 1 or b.size < 1:
+        raise InputError(f"the rank-sum test needs values in both samples ({a.size}, {b.size})")
+    exact = a.size < R_EXACT_BELOW and b.size < R_EXACT_BELOW and not _has_ties(np.r_[a, b])
+    result = _quiet(
+        stats.mannwhitneyu,
+        a,
+        b,
+        alternative="two-sided",
+        use_continuity=True,
+        method="exact" if exact else "asymptotic",
+    )
+    return WilcoxonResult(
+        statistic=float(result.statistic),
+        p=float(result.pvalue),
+        method=EXACT if exact else NORMAL,
+    )
+
+
+def signed_rank_test(differences: Sequence[float]) -> WilcoxonResult:
+    """R's ``wilcox.test(a, b, paired = TRUE)`` on ``differences`` = a − b: zero differences
+    dropped (n counts the others); V = the sum of the ranks of |d| over the positive d; exact if
+    n < 50 and there was no zero and no tie in |d|, else normal with tie-corrected variance and
+    continuity correction. NaN values are dropped first."""
+    d = np.asarray(differences, dtype=float)
+    d = d[~np.isnan(d)]
+    nonzero = d[d != 0]
+    if nonzero.size < 1:
+        raise InputError("the signed-rank test needs a non-zero difference")
+    exact = (
+        nonzero.size < R_EXACT_BELOW and nonzero.size == d.size and not _has_ties(np.abs(nonzero))
+    )
+    result = _quiet(
+        stats.wilcoxon,
+        nonzero,
+        zero_method="wilcox",
+        correction=True,
+        alternative="two-sided",
+        method="exact" if exact else "approx",
+    )
+    ranks = stats.rankdata(np.abs(nonzero))
+    return WilcoxonResult(
+        statistic=float(ranks[nonzero > 0].sum()),
+        p=float(result.pvalue),
+        method=EXACT if exact else NORMAL,
+    )
+
+
 def compare_measure(
     a: pd.Series, b: pd.Series, pairs: pd.DataFrame | None = None
 ) -> dict[str, float | int | str]:
@@ -131,13 +216,14 @@ def compare_measure(
     n_pairs = int(differences.size)
     row["n_pairs"] = n_pairs
     sr_stat = sr_p = sr_effect = nan
+    sr_method = ""
     if n_pairs < 2:
         notes.append(f"signed-rank: n/a ({n_pairs} pair{'s' if n_pairs != 1 else ''})")
     elif np.all(differences == 0):
         notes.append("signed-rank: n/a (all paired differences are zero)")
     else:
-        result = _quiet(stats.wilcoxon, pairs["a"], pairs["b"], alternative="two-sided")
-        sr_stat, sr_p = float(result.statistic), float(result.pvalue)
+        result = signed_rank_test(differences)
+        sr_stat, sr_p, sr_method = result.statistic, result.p, result.method
         sr_effect = matched_pairs_rank_biserial(differences)
         zeros = int(np.sum(differences == 0))
         if zeros:
@@ -146,21 +232,26 @@ def compare_measure(
             notes.append(f"signed-rank: only {n_pairs} pairs, p < 0.05 is unreachable")
     # Rank sum / Mann-Whitney U, independent samples.
     rs_stat = rs_p = rs_effect = nan
+    rs_method = ""
     if x.size < 1 or y.size < 1 or x.size + y.size < 3:
         notes.append(f"rank-sum: n/a ({x.size} and {y.size} runs)")
     elif np.all(np.concatenate([x, y]) == x[0]):
         notes.append("rank-sum: n/a (all values are equal)")
     else:
-        result = _quiet(stats.mannwhitneyu, x, y, alternative="two-sided")
-        rs_stat, rs_p = float(result.statistic), float(result.pvalue)
+        result = rank_sum_test(x, y)
+        rs_stat, rs_p, rs_method = result.statistic, result.p, result.method
         rs_effect = cliffs_delta(x, y)
+        if rs_method == NORMAL and x.size < R_EXACT_BELOW and y.size < R_EXACT_BELOW:
+            notes.append("rank-sum: tied values, normal approximation (as R)")
     row.update(
         signed_rank_statistic=sr_stat,
         signed_rank_p=sr_p,
         signed_rank_effect=sr_effect,
+        signed_rank_method=sr_method,
         rank_sum_statistic=rs_stat,
         rank_sum_p=rs_p,
         rank_sum_effect=rs_effect,
+        rank_sum_method=rs_method,
         note="; ".join(notes),
     )
     return row

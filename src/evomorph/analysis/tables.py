@@ -1,6 +1,7 @@
 """The paper's tables as CSV, Markdown and LaTeX (booktabs): one Wilcoxon table per experiment
 (descriptor rows with the paper's names plus Fitness, the headline test's "p <" column first,
-p < alpha in bold) and the table of EA parameters.
+p < alpha in bold; the caption says which test the paper names and which its code ran) and the
+table of EA parameters.
 """
 
 from __future__ import annotations
@@ -18,9 +19,16 @@ from evomorph.errors import InputError
 from evomorph.files import write_text_atomic
 
 TEST_NAMES: dict[str, str] = {
-    "signed_rank": "Wilcoxon signed-rank (paired by seed index)",
-    "rank_sum": "Wilcoxon rank-sum / Mann–Whitney U",
+    "signed_rank": "Wilcoxon signed-rank (paired by seed index; the test the paper's text names)",
+    "rank_sum": "Wilcoxon rank-sum / Mann–Whitney U (unpaired; the test the authors' code ran)",
 }
+#: Which test the paper's numbers come from, for the captions.
+PROVENANCE = (
+    "The paper's text names the signed-rank test; its p-values come from its code, which ran "
+    "R's unpaired wilcox.test (rank-sum) through ggsignif's geom_signif in plots.R. Both tests "
+    "as R computes them: exact without ties and with fewer than 50 values, else the normal "
+    "approximation with continuity correction."
+)
 EFFECT_NAMES: dict[str, tuple[str, str]] = {
     # (Markdown, LaTeX) symbol of each test's effect size.
     "signed_rank": ("r", "$r$"),
@@ -131,6 +139,7 @@ def to_markdown(table: pd.DataFrame, spec: TableSpec) -> str:
     lines = [
         f"**{spec.title}** — {spec.condition_a} vs. {spec.condition_b}. "
         f"Headline test (p <): {TEST_NAMES[first]}; also {TEST_NAMES[second]}. "
+        f"{PROVENANCE} "
         f"Effect sizes A − B: r = matched-pairs rank-biserial, δ = Cliff's delta. "
         f"Holm-adjusted over the {len(table)} rows. Bold: p < {spec.alpha:g}.",
         "",
@@ -170,6 +179,7 @@ def to_latex(table: pd.DataFrame, spec: TableSpec) -> str:
 
     lines = [
         f"% {latex_escape(spec.title)}: {TEST_NAMES[first]} (headline) and {TEST_NAMES[second]};",
+        f"% {PROVENANCE}",
         f"% Holm-adjusted over the rows; bold: p < {spec.alpha:g}.",
         r"\begin{tabular}{lrrrrrrrr}",
         r"\toprule",

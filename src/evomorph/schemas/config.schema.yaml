@@ -90,9 +90,11 @@ $defs:
         minItems: 2
         maxItems: 2
       headline:
-        description: which test gives the table's headline p column
+        description: >
+          which test gives the table's headline p column: rank_sum (unpaired, what the
+          authors' code ran) or signed_rank (paired by seed index, what the paper's text names)
         enum: [signed_rank, rank_sum]
-        default: signed_rank
+        default: rank_sum
 properties:
   seeds:
     description: run seeds; runs of two conditions are paired by position in this list
