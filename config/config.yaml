@@ -49,10 +49,12 @@ experiments:
     title: "Experiment 1: LA vs. No LA (plain)"
     conditions: [plain_la, plain_nola]
     headline: rank_sum
+    paper: exp1
   exp2_environment:
     title: "Experiment 2: Plain vs. Rough (no LA)"
     conditions: [plain_nola, rough_nola]
     headline: rank_sum
+    paper: exp2
 
 analysis:
   alpha: 0.05

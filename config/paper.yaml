@@ -86,10 +86,12 @@ experiments:
     title: "Experiment 1: LA vs. No LA (plain)"
     conditions: [plain_la, plain_nola]
     headline: rank_sum
+    paper: exp1
   exp2_environment:
     title: "Experiment 2: Plain vs. Rough (no LA)"
     conditions: [plain_nola, rough_nola]
     headline: rank_sum
+    paper: exp2
   exp3_la_rough:
     title: "Experiment 3: Plain vs. Rough (with LA)"
     conditions: [plain_la, rough_la]

@@ -18,6 +18,7 @@ from evomorph.analysis.aggregate import RunSource, aggregate_runs  # noqa: E402
 from evomorph.analysis.figures import (  # noqa: E402
     load_best,
     plot_descriptor_boxes,
+    plot_descriptor_progression,
     plot_progression,
     progression_envelope,
 )
@@ -152,6 +153,12 @@ def test_figures_are_byte_identical_on_rerun(tmp_path: Path) -> None:
     first = [p.read_bytes() for p in out]
     plot_progression(progression, ["a", "b"], "mean_fitness", out, ylabel="fitness")
     assert [p.read_bytes() for p in out] == first
+    plot_descriptor_progression(progression, ["a", "b"], out)
+    first = [p.read_bytes() for p in out]
+    plot_descriptor_progression(progression, ["a", "b"], out)
+    assert [p.read_bytes() for p in out] == first
+    with pytest.raises(InputError, match="no rows of condition 'c'"):
+        plot_descriptor_progression(progression, ["a", "c"], out)
     with pytest.raises(InputError, match="no rows of condition 'c'"):
         plot_descriptor_boxes(runs, ["a", "c"], [tmp_path / "d.png"])
     with pytest.raises(InputError, match="unsupported figure format"):

@@ -40,6 +40,7 @@ def test_defaults_are_the_papers_values() -> None:
     assert math.isclose(study.simulation.target_angle_rad, math.pi / 3)
     assert study.conditions["a"].modules == (ModuleType.BRICK, ModuleType.HINGE)
     assert study.experiments["e"].headline == "rank_sum"  # the test the authors' code ran
+    assert study.experiments["e"].paper is None
 
 
 def test_condition_overrides_reach_the_simulation_settings() -> None:
@@ -101,6 +102,29 @@ def test_the_shipped_configs_validate() -> None:
     assert len(paper.experiments) == 3
     for study in (default, paper):
         assert {e.headline for e in study.experiments.values()} == {"rank_sum"}
+        assert study.experiments["exp1_linear_actuator"].paper == "exp1"
+        assert study.experiments["exp2_environment"].paper == "exp2"
+    assert paper.experiments["exp3_la_rough"].paper is None
+
+
+def test_paper_key_names_a_paper_experiment_with_its_conditions_in_order() -> None:
+    data = minimal()
+    data["conditions"]["c"] = {"terrain": "plain", "modules": ["brick", "hinge", "linear_actuator"]}
+    data["experiments"] = {"e": {"conditions": ["c", "a"], "paper": "exp1"}}
+    assert study_config_from_dict(data).experiments["e"].paper == "exp1"
+    data["experiments"] = {"e": {"conditions": ["a", "c"], "paper": "exp1"}}
+    with pytest.raises(
+        InputError,
+        match=r"experiments\.e\.paper: the paper's exp1 compares LA on plain terrain \(A\) "
+        r"with no LA on plain terrain \(B\), but condition a \(A\) has no LA on plain terrain",
+    ):
+        study_config_from_dict(data)
+    data["experiments"] = {"e": {"conditions": ["a", "b"], "paper": "exp2"}}
+    with pytest.raises(InputError, match=r"condition b \(B\) has LA on rough terrain"):
+        study_config_from_dict(data)
+    data["experiments"] = {"e": {"conditions": ["a", "b"], "paper": "exp3"}}
+    with pytest.raises(InputError, match=r"config key experiments\.e\.paper: 'exp3' is not one"):
+        study_config_from_dict(data)
 
 
 def test_unreadable_and_malformed_files_name_the_file(tmp_path) -> None:

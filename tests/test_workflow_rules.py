@@ -235,6 +235,58 @@ def test_compute_stats(project: Path) -> None:
     assert r"\toprule" in tex and r"\bottomrule" in tex and "Absolute size" in tex
 
 
+def test_compare_with_paper(project: Path) -> None:
+    _synthetic_study(project)
+    targets = [f"results/tables/{e}_vs_paper.csv" for e in ("exp1", "exp2")]
+    _snakemake(project, *targets, "--allowed-rules", "compute_stats", "compare_with_paper")
+    exp2 = pd.read_csv(project / "results/tables/exp2_vs_paper.csv").set_index("measure")
+    stats2 = pd.read_csv(project / "results/tables/exp2.csv").set_index("measure")
+    # The paper's Table 3, as printed; no fitness p for Experiment 2.
+    assert exp2.loc["limbs", "paper_p"] == pytest.approx(8.3e-8)
+    assert exp2.loc["size", "paper_p"] == pytest.approx(0.0066)
+    assert exp2.loc["limbs", "paper_verdict"] == "significant"
+    assert exp2.loc["mean_fitness", "paper_verdict"] == "not reported"
+    assert exp2.loc["mean_fitness", "rank_sum_agreement"] == "not compared"
+    # Two runs per condition cannot reach p < 0.05 (the smallest exact p is 1/3): disagree.
+    assert exp2.loc["limbs", "rank_sum_p"] == pytest.approx(stats2.loc["limbs", "rank_sum_p"])
+    assert exp2.loc["limbs", "rank_sum_verdict"] == "not significant"
+    descriptors = exp2.drop(index="mean_fitness")
+    tested = descriptors["rank_sum_p"].notna()
+    assert (descriptors.loc[tested, "rank_sum_agreement"] == "disagree").all() and tested.any()
+    assert (descriptors.loc[~tested, "rank_sum_agreement"] == "not compared").all()
+    effect = stats2.loc["coverage", "rank_sum_effect"]
+    assert exp2.loc["coverage", "rank_sum_effect"] == pytest.approx(effect)
+    assert exp2.loc["coverage", "rank_sum_direction"] == (
+        "a_greater" if effect > 0 else "b_greater" if effect < 0 else "none"
+    )
+    # Experiment 1: the paper finds nothing significant, nor do two runs: all nine agree.
+    exp1 = pd.read_csv(project / "results/tables/exp1_vs_paper.csv").set_index("measure")
+    assert exp1.loc["mean_fitness", "paper_p"] == pytest.approx(0.85)
+    tested = exp1["rank_sum_p"].notna()
+    assert (exp1.loc[tested, "rank_sum_agreement"] == "agree").all() and len(exp1) == 9
+    md = (project / "results/tables/exp1_vs_paper.md").read_text()
+    assert f"Rank-sum: agrees with the paper on {tested.sum()} of {tested.sum()} rows." in md
+    assert "| Fitness | 0.85 | not significant |" in md
+    # An experiment the paper did not run: an empty table that says so.
+    cfg = yaml.safe_load(TINY.read_text())
+    cfg["experiments"]["exp3"] = {"conditions": ["plain_la", "rough_nola"]}
+    extra = project / "extra.yaml"
+    extra.write_text(yaml.safe_dump(cfg))
+    target = "results/tables/exp3_vs_paper.csv"
+    _snakemake(
+        project,
+        target,
+        "--allowed-rules",
+        "compute_stats",
+        "compare_with_paper",
+        configfile=extra,
+    )
+    exp3 = pd.read_csv(project / target)
+    assert exp3.empty and "rank_sum_agreement" in exp3.columns
+    md = (project / "results/tables/exp3_vs_paper.md").read_text()
+    assert "The paper did not run this experiment" in md
+
+
 # -- figures ------------------------------------------------------------------------------
 
 
@@ -256,6 +308,29 @@ def test_plot_la_count(project: Path) -> None:
     # exp2 has no condition with linear actuators, so the study does not ask for its figure.
     dry = _snakemake(project, "-n", "--forceall")
     assert "la_count_exp1.png" in dry.stdout and "la_count_exp2" not in dry.stdout
+
+
+def test_plot_descriptor_progression(project: Path) -> None:
+    _synthetic_study(project)
+    target = "results/figures/exp1_progression.png"
+    _run_rule_alone(project, "plot_descriptor_progression", target)
+    png = project / target
+    image = _check_png(png, min_width=1900)
+    assert image.shape[:2] == (8 * 200, 10 * 200)  # 3 x 3 panels, 10 x 8 in at 200 dpi
+    first = png.read_bytes()
+    _snakemake(
+        project,
+        target,
+        "--allowed-rules",
+        "plot_descriptor_progression",
+        "--forcerun",
+        "plot_descriptor_progression",
+    )
+    assert png.read_bytes() == first, "a rerun writes the same bytes"
+    dry = _snakemake(project, "-n", "--forceall")
+    for name in ("exp1", "exp2"):
+        assert f"{name}_progression.png" in dry.stdout
+        assert f"{name}_vs_paper.csv" in dry.stdout
 
 
 def test_plot_descriptors(project: Path) -> None:
@@ -324,9 +399,12 @@ def test_tiny_study_end_to_end_then_up_to_date_and_report(project: Path) -> None
     _snakemake(project)
     for name in ("exp1", "exp2"):
         assert (project / f"results/tables/{name}.tex").is_file()
+        assert (project / f"results/tables/{name}_vs_paper.md").is_file()
+        assert (project / f"results/figures/{name}_progression.pdf").is_file()
     assert (project / "results/figures/best_plain_la.pdf").is_file()
     dry = _snakemake(project, "-n")
     assert "Nothing to be done" in dry.stdout + dry.stderr
     _snakemake(project, "--report", "results/report.html")
     html = (project / "results/report.html").read_text(errors="replace")
     assert "fitness_exp1.png" in html and "exp2.csv" in html
+    assert "exp2_vs_paper.csv" in html and "exp1_progression.png" in html

@@ -124,6 +124,39 @@ def _figures_progression(args: argparse.Namespace) -> None:
     )
 
 
+def _compare_paper(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.analysis.comparison import ComparisonSpec, compare_with_paper, write_comparison
+    from evomorph.analysis.io import read_table
+    from evomorph.analysis.paper import paper_results
+
+    a, b = args.conditions
+    paper = paper_results().experiment(args.paper) if args.paper else None
+    spec = ComparisonSpec(
+        title=args.title or f"{a} vs. {b}",
+        condition_a=a,
+        condition_b=b,
+        alpha=args.alpha,
+        paper=paper,
+    )
+    comparison = compare_with_paper(read_table(args.stats), paper, alpha=args.alpha)
+    write_comparison(comparison, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))
+
+
+def _figures_descriptor_progression(args: argparse.Namespace) -> None:
+    from evomorph.analysis.figures import condition_palette, plot_descriptor_progression
+    from evomorph.analysis.io import read_table
+
+    plot_descriptor_progression(
+        read_table(args.progression),
+        args.conditions,
+        args.out,
+        title=args.title,
+        palette=condition_palette(args.palette or args.conditions),
+    )
+
+
 def _figures_descriptors(args: argparse.Namespace) -> None:
     from evomorph.analysis.figures import condition_palette, plot_descriptor_boxes
     from evomorph.analysis.io import read_table
@@ -186,7 +219,7 @@ def _figures_parameters(args: argparse.Namespace) -> None:
 
 
 def _add_analysis_parsers(sub) -> None:
-    """Register ``aggregate``, ``stats`` and ``figures KIND``."""
+    """Register ``aggregate``, ``stats``, ``compare-paper`` and ``figures KIND``."""
     p = sub.add_parser(
         "aggregate",
         help="last generation per run -> one row per run; per-generation progression",
@@ -214,6 +247,22 @@ def _add_analysis_parsers(sub) -> None:
     p.add_argument("--out-tex", required=True, metavar="TABLE.tex")
     p.set_defaults(func=_stats)
 
+    p = sub.add_parser(
+        "compare-paper", help="one experiment's statistics side by side with the paper's"
+    )
+    p.add_argument("--stats", required=True, metavar="TABLE.csv", help="from `evomorph stats`")
+    p.add_argument(
+        "--paper",
+        metavar="KEY",
+        help="the paper's experiment (exp1, exp2); leave out for one the paper did not run",
+    )
+    p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
+    p.add_argument("--title", default="")
+    p.add_argument("--alpha", type=float, default=0.05)
+    p.add_argument("--out-csv", required=True, metavar="COMPARISON.csv")
+    p.add_argument("--out-md", required=True, metavar="COMPARISON.md")
+    p.set_defaults(func=_compare_paper)
+
     p = sub.add_parser("figures", help="the paper's figures (PNG/PDF by suffix)")
     kinds = p.add_subparsers(dest="kind", required=True, metavar="KIND")
 
@@ -236,6 +285,13 @@ def _add_analysis_parsers(sub) -> None:
     q = figure("progression", "median fitness / no. of LAs over generations", _figures_progression)
     q.add_argument("--progression", required=True, metavar="PROGRESSION.csv")
     q.add_argument("--measure", choices=["fitness", "linear_actuators"], default="fitness")
+    conditions(q)
+    q = figure(
+        "descriptor-progression",
+        "every descriptor and the fitness over generations, a panel each",
+        _figures_descriptor_progression,
+    )
+    q.add_argument("--progression", required=True, metavar="PROGRESSION.csv")
     conditions(q)
     q = figure("descriptors", "box plots of the 8 descriptors", _figures_descriptors)
     q.add_argument("--runs", required=True, metavar="RUNS.csv")

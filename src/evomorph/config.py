@@ -112,12 +112,14 @@ class ConditionConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class ExperimentConfig:
-    """Two conditions compared, with the test whose p-values head the table."""
+    """Two conditions compared, with the test whose p-values head the table, and the paper's
+    experiment it reproduces (None: the paper did not run it)."""
 
     name: str
     title: str
     conditions: tuple[str, str]
     headline: str
+    paper: str | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -216,6 +218,31 @@ _LA_KEYS = {
 }
 
 
+def _check_paper_conditions(
+    name: str,
+    key: str,
+    names: list[str],
+    conditions: Mapping[str, ConditionConfig],
+    terrains: Mapping[str, TerrainConfig],
+) -> None:
+    """An experiment marked as the paper's ``key`` must compare what the paper compared, in
+    its order (terrain kind, linear actuator allowed or not), or the directions would flip."""
+    from evomorph.analysis.paper import PaperCondition, paper_results
+
+    expected = paper_results().experiment(key).conditions
+    for label, cond_name, want in zip(("A", "B"), names, expected, strict=True):
+        c = conditions[cond_name]
+        got = PaperCondition(
+            terrain=terrains[c.terrain].kind, linear_actuator=c.allows_linear_actuator
+        )
+        if got != want:
+            raise InputError(
+                f"config key experiments.{name}.paper: the paper's {key} compares "
+                f"{expected[0].describe()} (A) with {expected[1].describe()} (B), but "
+                f"condition {cond_name} ({label}) has {got.describe()}"
+            )
+
+
 def study_config_from_dict(data: Any) -> StudyConfig:
     """Validate ``data`` and check cross-references (a condition's terrain, an experiment's
     conditions); `InputError` naming the key."""
@@ -255,11 +282,14 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             raise InputError(
                 f"config key experiments.{name}.conditions: compares a condition with itself"
             )
+        if "paper" in e:
+            _check_paper_conditions(name, e["paper"], e["conditions"], conditions, terrains)
         experiments[name] = ExperimentConfig(
             name=name,
             title=e.get("title", f"{e['conditions'][0]} vs. {e['conditions'][1]}"),
             conditions=(e["conditions"][0], e["conditions"][1]),
             headline=e["headline"],
+            paper=e.get("paper"),
         )
     ev, sim, an = cfg["evolution"], cfg["simulation"], cfg["analysis"]
     return StudyConfig(

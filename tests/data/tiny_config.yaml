@@ -30,8 +30,10 @@ experiments:
   exp1:
     title: "LA vs. No LA"
     conditions: [plain_la, plain_nola]
+    paper: exp1
   exp2:
     conditions: [plain_nola, rough_nola]
     headline: signed_rank
+    paper: exp2
 analysis:
   best_per_condition: 2

@@ -24,7 +24,7 @@ rule aggregate_runs:
 
 
 rule compute_stats:
-    """One experiment's Wilcoxon table (signed-rank and rank-sum, effect sizes, Holm) as CSV,
+    """One experiment's Wilcoxon table (rank-sum and signed-rank, effect sizes, Holm) as CSV,
     Markdown and LaTeX."""
     input:
         runs=rules.aggregate_runs.output.runs,
@@ -41,6 +41,8 @@ rule compute_stats:
         "logs/compute_stats/{experiment}.log",
     benchmark:
         "benchmarks/compute_stats/{experiment}.tsv"
+    wildcard_constraints:
+        experiment=experiment_pattern(),
     conda:
         "../envs/evomorph.yaml"
     params:
@@ -54,3 +56,36 @@ rule compute_stats:
         " --title {params.title:q} --headline {params.headline} --alpha {params.alpha}"
         " --out-csv {output.csv:q} --out-md {output.md:q} --out-tex {output.tex:q}"
         " > {log:q} 2>&1"
+
+
+rule compare_with_paper:
+    """One experiment's statistics beside the paper's reported p-values: verdicts, agreement,
+    effect sizes; empty, and saying so, for an experiment the paper did not run."""
+    input:
+        stats=rules.compute_stats.output.csv,
+    output:
+        csv=report(
+            "results/tables/{experiment}_vs_paper.csv",
+            caption="../../report/paper_comparison.rst",
+            category="Tables",
+            labels={"table": "vs. the paper: {experiment}"},
+        ),
+        md="results/tables/{experiment}_vs_paper.md",
+    log:
+        "logs/compare_with_paper/{experiment}.log",
+    benchmark:
+        "benchmarks/compare_with_paper/{experiment}.tsv"
+    wildcard_constraints:
+        experiment=experiment_pattern(),
+    conda:
+        "../envs/evomorph.yaml"
+    params:
+        paper=paper_arg,
+        a=lambda w: experiment(w).conditions[0],
+        b=lambda w: experiment(w).conditions[1],
+        title=lambda w: experiment(w).title,
+        alpha=STUDY.analysis.alpha,
+    shell:
+        "evomorph compare-paper --stats {input.stats:q} {params.paper}"
+        " --conditions {params.a} {params.b} --title {params.title:q} --alpha {params.alpha}"
+        " --out-csv {output.csv:q} --out-md {output.md:q} > {log:q} 2>&1"

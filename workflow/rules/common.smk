@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -138,6 +139,18 @@ def experiment(wildcards):
     return STUDY.experiments[wildcards.experiment]
 
 
+def experiment_pattern():
+    """A wildcard constraint matching the configured experiments only (so that
+    `{experiment}.csv` cannot match `exp1_vs_paper.csv`)."""
+    return "|".join(re.escape(name) for name in STUDY.experiments) or "(?!)"
+
+
+def paper_arg(wildcards):
+    """``--paper KEY`` for an experiment the paper ran, else ''."""
+    key = experiment(wildcards).paper
+    return f"--paper {key}" if key else ""
+
+
 def la_experiments():
     """Experiments with a condition that may place linear actuators."""
     return [
@@ -183,7 +196,9 @@ def all_outputs():
     out = [f"{RESULTS}/aggregate/runs.csv", f"{RESULTS}/aggregate/progression.csv"]
     for name in STUDY.experiments:
         out += [f"{RESULTS}/tables/{name}.{ext}" for ext in ("csv", "md", "tex")]
+        out += [f"{RESULTS}/tables/{name}_vs_paper.{ext}" for ext in ("csv", "md")]
         out += figure_paths(f"fitness_{name}") + figure_paths(f"descriptors_{name}")
+        out += figure_paths(f"{name}_progression")
     for name in la_experiments():
         out += figure_paths(f"la_count_{name}")
     for name in STUDY.conditions:

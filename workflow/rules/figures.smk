@@ -1,5 +1,6 @@
 rule plot_fitness:
-    """Mean fitness over generations per condition of an experiment, quartile envelopes."""
+    """Fitness over generations per condition of an experiment: median over runs of the runs'
+    mean fitness, quartile envelopes."""
     input:
         progression=rules.aggregate_runs.output.progression,
     output:
@@ -27,7 +28,8 @@ rule plot_fitness:
 
 
 rule plot_la_count:
-    """Mean number of linear actuators over generations per condition of an experiment."""
+    """Number of linear actuators over generations per condition of an experiment: median
+    over runs of the runs' mean, quartile envelopes."""
     input:
         progression=rules.aggregate_runs.output.progression,
     output:
@@ -53,6 +55,37 @@ rule plot_la_count:
         " --progression {input.progression:q} --conditions {params.conditions}"
         " --palette {params.palette} --title {params.title:q}"
         " --out {output.png:q} {output.pdf:q} > {log:q} 2>&1"
+
+
+rule plot_descriptor_progression:
+    """Every descriptor and the fitness over generations per condition of an experiment, a
+    panel each: median over runs of the runs' means, quartile envelopes."""
+    input:
+        progression=rules.aggregate_runs.output.progression,
+    output:
+        png=report(
+            "results/figures/{experiment}_progression.png",
+            caption="../../report/progression.rst",
+            category="Progression",
+            labels={"figure": "descriptors over generations: {experiment}"},
+        ),
+        pdf="results/figures/{experiment}_progression.pdf",
+    log:
+        "logs/plot_descriptor_progression/{experiment}.log",
+    benchmark:
+        "benchmarks/plot_descriptor_progression/{experiment}.tsv"
+    wildcard_constraints:
+        experiment=experiment_pattern(),
+    conda:
+        "../envs/evomorph.yaml"
+    params:
+        conditions=lambda w: " ".join(experiment(w).conditions),
+        title=lambda w: experiment(w).title,
+        palette=palette_arg(),
+    shell:
+        "evomorph figures descriptor-progression --progression {input.progression:q}"
+        " --conditions {params.conditions} --palette {params.palette}"
+        " --title {params.title:q} --out {output.png:q} {output.pdf:q} > {log:q} 2>&1"
 
 
 rule plot_descriptors:

@@ -1,6 +1,6 @@
 """The paper's figures (SPEC.md §10), as PNG and PDF with fixed metadata so that a rerun writes
-the same bytes: fitness and linear-actuator progressions with quartile envelopes, descriptor box
-plots, the best morphologies, the environments, the module set and the EA-parameter
+the same bytes: fitness, linear-actuator and descriptor progressions with quartile envelopes,
+descriptor box plots, the best morphologies, the environments, the module set and the EA-parameter
 table.
 
 Progressions are drawn as the reference's ``experiments/EC_students/plots.R`` draws them: per
@@ -24,7 +24,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
 
-from evomorph.analysis.stats import MEASURE_LABELS
+from evomorph.analysis.paper import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
 from evomorph.body.drawing import FIGURE_FORMATS, draw_bodies, draw_body, save_figure
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
@@ -139,6 +139,44 @@ def plot_progression(
             ax.set_title(title)
         ax.legend(frameon=False)
         fig.tight_layout()
+    return save_figures(fig, paths)
+
+
+#: The panels of the descriptor progression: the 8 descriptors, then the mean fitness.
+PROGRESSION_PANELS: tuple[str, ...] = (*DESCRIPTOR_NAMES, "mean_fitness")
+
+
+def plot_descriptor_progression(
+    progression: pd.DataFrame,
+    conditions: Sequence[str],
+    out: Sequence[str | Path],
+    *,
+    title: str = "",
+    palette: Mapping[str, tuple[float, float, float]] | None = None,
+) -> list[Path]:
+    """One panel per descriptor and one for the mean fitness (3 × 3): per condition, the median
+    over runs of the per-run population mean over generations, shaded between the quartiles; a
+    dotted line marks the last generation, where the statistics are taken."""
+    paths = check_outputs(out)
+    _require(progression, ["condition", *PROGRESSION_PANELS], "progression")
+    _check_conditions(progression, conditions, "progression")
+    palette = palette or condition_palette(conditions)
+    data = progression[progression["condition"].isin(conditions)]
+    last = int(data["generation"].max())
+    with _style(), _context():
+        fig = Figure(figsize=(10.0, 8.0))
+        axes = fig.subplots(3, 3, sharex=True)
+        for ax, name in zip(axes.flat, PROGRESSION_PANELS, strict=True):
+            _draw_envelopes(ax, progression_envelope(data, name), conditions, palette)
+            ax.axvline(last, color="0.5", linestyle=":", linewidth=0.8)
+            ax.set_title(MEASURE_LABELS[name], fontsize=9)
+        for ax in axes[-1]:
+            ax.set_xlabel("generation")
+        handles, labels = axes.flat[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=len(conditions), frameon=False)
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout(rect=(0, 0.04, 1, 1))
     return save_figures(fig, paths)
 
 

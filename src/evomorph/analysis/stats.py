@@ -29,23 +29,12 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from evomorph.analysis.paper import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
 from evomorph.errors import InputError
 
 #: The measures compared, in table order: the 8 descriptors, then the final mean fitness.
 MEASURES: tuple[str, ...] = (*DESCRIPTOR_NAMES, "mean_fitness")
-#: The paper's row names for the measures.
-MEASURE_LABELS: dict[str, str] = {
-    "branching": "Branching",
-    "coverage": "Coverage",
-    "joints": "Relative number of joints",
-    "limbs": "Relative number of limbs",
-    "length_of_limbs": "Relative length of limbs",
-    "proportion": "Proportion",
-    "size": "Absolute size",
-    "symmetry": "Symmetry",
-    "mean_fitness": "Fitness",
-}
 #: The two tests, as the config's ``headline`` names them.
 TESTS: tuple[str, ...] = ("signed_rank", "rank_sum")
 #: Fewest pairs with which a two-sided signed-rank test can reach p < 0.05.

@@ -95,6 +95,11 @@ $defs:
           authors' code ran) or signed_rank (paired by seed index, what the paper's text names)
         enum: [signed_rank, rank_sum]
         default: rank_sum
+      paper:
+        description: >
+          the paper's experiment this one reproduces (conditions in the paper's order), for
+          results/tables/{experiment}_vs_paper; absent: the paper did not run it
+        enum: [exp1, exp2]
 properties:
   seeds:
     description: run seeds; runs of two conditions are paired by position in this list
