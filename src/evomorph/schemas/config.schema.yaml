@@ -90,9 +90,16 @@ $defs:
         minItems: 2
         maxItems: 2
       headline:
-        description: which test gives the table's headline p column
+        description: >
+          which test gives the table's headline p column: rank_sum (unpaired, what the
+          authors' code ran) or signed_rank (paired by seed index, what the paper's text names)
         enum: [signed_rank, rank_sum]
-        default: signed_rank
+        default: rank_sum
+      paper:
+        description: >
+          the paper's experiment this one reproduces (conditions in the paper's order), for
+          results/tables/{experiment}_vs_paper; absent: the paper did not run it
+        enum: [exp1, exp2]
 properties:
   seeds:
     description: run seeds; runs of two conditions are paired by position in this list
