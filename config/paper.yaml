@@ -13,8 +13,10 @@ evolution:
   population_size: 100
   offspring_size: 50
   generations: 300
-  crossover: true
   initial_mutations: 10
+  # Bugs of the reference code to reproduce (config/README.md), e.g. [copy_parent_1,
+  # one_activation_step, discarded_severe_weights, bias_is_last_input] for all of them.
+  reference_bugs: []
 
 simulation:
   seconds: 30.0

@@ -48,7 +48,7 @@ def test_all_types_and_slots_accepted():
     }
     tree = parse_body(data)
     assert tree.count() == 9
-    assert list(tree.children) == ["front", "right", "back", "left"]
+    assert list(tree.children) == ["back", "front", "right", "left"]  # SLOTS order
     assert list(tree.children["front"].children) == ["front", "right", "left"]
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-import neat
 import pytest
 
 from evomorph.body.grid import place
@@ -71,24 +70,42 @@ def test_random_brain_genomes_fit_their_bodies_and_stay_in_range():
     for genome in genomes:
         weights = develop_brain(space, genome, body)
         weights.check_matches(body)
-        assert all(-3.0 < w <= 1.0 for w in weights.own)
-        assert all(-3.0 < w <= 1.0 for _, _, w in weights.coupling)
+        # an output may mutate to identity (as in the reference), so only finiteness holds
+        assert all(math.isfinite(w) for w in weights.own)
+        assert all(math.isfinite(w) for _, _, w in weights.coupling)
 
 
-def test_compiled_cppn_matches_neat_pythons_network():
-    space = brain_space()
+def test_one_activation_step_queries_own_weights_then_pairs_with_lagging_hidden_values():
+    # c = tanh(h), h = x1: one step per query, so each query sees the previous query's x1
+    space = brain_space(reference_bugs=["one_activation_step"])
+    node = {"aggregation": "sum", "bias": 0.0, "time_constant": 1.0}
+    data = {
+        "nodes": [
+            {"key": 0, "activation": "tanh", "response": 1.0, "split_y": 1.0, **node},
+            {"key": 1, "activation": "identity", "response": 1.0, "split_y": 0.5, **node},
+        ],
+        "connections": [
+            {"in": -2, "out": 1, "innovation": 1, "weight": 1.0, "enabled": True},
+            {"in": 1, "out": 0, "innovation": 2, "weight": 1.0, "enabled": True},
+        ],
+    }
+    body = place(parse_body(SNAKE))
+    queries = []
 
-    class _Config:
-        genome_config = space.config
+    def lagging(inputs):
+        previous = queries[-1][1] if queries else 0.0
+        queries.append(tuple(inputs))
+        return [math.tanh(previous)]
 
-    with neat_random(random_state_for(9, "ff-test")):
-        genomes = [space.new_genome(k, 60) for k in range(40)]
-    assert any(len(g.nodes) > 1 for g in genomes)  # hidden nodes were added
-    for genome in genomes:
-        net = neat.nn.FeedForwardNetwork.create(genome, _Config)
-        cppn = space.compile(genome)
-        for x in ((1.0, 0, 0, 0, 0, 0, 0), (1.0, 1, -2, 0, 3, 1, -1), (1.0, -1, 2, 1, 0, 0, 1)):
-            assert cppn(x) == net.activate(x)
+    expected = develop_brain_cppn(lagging, body)
+    assert develop_brain(space, space.from_dict(data, key=0), body) == expected
+    cells = [m.cell for m in body.actuators]
+    pairs = [(cells[i], cells[j]) for i, j in coupled_pairs(body)]
+    assert [(q[1:4], q[4:7]) for q in queries] == [(c, c) for c in cells] + pairs
+    # the default evaluation uses this query's x1
+    plain = brain_space()
+    current = develop_brain_cppn(lambda q: [math.tanh(q[1])], body)
+    assert develop_brain(plain, plain.from_dict(data, key=0), body) == current != expected
 
 
 def test_body_without_actuators_gets_an_empty_brain():

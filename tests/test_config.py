@@ -36,6 +36,7 @@ def test_defaults_are_the_papers_values() -> None:
     study = study_config_from_dict(minimal())
     assert (study.evolution.population_size, study.evolution.offspring_size) == (100, 50)
     assert study.evolution.generations == 300 and study.evolution.crossover
+    assert study.evolution.reference_bugs == ()
     assert study.simulation.seconds == 30.0 and study.simulation.timestep_s == 0.005
     assert math.isclose(study.simulation.target_angle_rad, math.pi / 3)
     assert study.conditions["a"].modules == (ModuleType.BRICK, ModuleType.HINGE)
@@ -71,11 +72,32 @@ def test_run_settings_and_terrains_come_from_the_config() -> None:
         ({"evolution": {"generatons": 3}}, "config key evolution: unknown key"),
         ({"seeds": []}, "config key seeds"),
         ({"simulation": {"timestep_s": -0.01}}, "config key simulation.timestep_s"),
+        ({"evolution": {"reference_bugs": ["typo"]}}, r"config key evolution.reference_bugs\[0\]"),
+        ({"evolution": {"crossover": False}}, "config key evolution: unknown key"),
     ],
 )
 def test_bad_values_name_the_key(change, key) -> None:
     with pytest.raises(InputError, match=key.replace(".", r"\.")):
         study_config_from_dict(minimal(**change))
+
+
+def test_reference_bugs_reach_the_run_settings_and_identity() -> None:
+    from evomorph.config import config_schema
+    from evomorph.evolution.settings import REFERENCE_BUGS
+
+    bugs = ["one_activation_step", "copy_parent_1"]
+    study = study_config_from_dict(minimal(evolution={"reference_bugs": bugs}))
+    assert not study.evolution.crossover
+    run = study.evolution_settings("a", seed=1)
+    assert run.reference_bugs == ("copy_parent_1", "one_activation_step") and not run.crossover
+    assert run.cppn_bugs == {"one_activation_step"}
+    assert run.identity()["reference_bugs"] == ["copy_parent_1", "one_activation_step"]
+    assert "crossover" not in run.identity()
+    default = study_config_from_dict(minimal()).evolution_settings("a", seed=1)
+    assert default.identity() != run.identity()
+    # the schema lists exactly the bugs evomorph can reproduce
+    items = config_schema()["properties"]["evolution"]["properties"]["reference_bugs"]["items"]
+    assert items["enum"] == list(REFERENCE_BUGS)
 
 
 def test_cross_references_are_checked() -> None:

@@ -55,12 +55,14 @@ def test_core_and_brick_positions():
     core = _boxes(lay, 0)["core"]
     assert core.center_m == (0.0, 0.0, 0.0)
     assert core.half_size_m == pytest.approx((0.0445, 0.0445, 0.0225))
-    # front brick (module 1): starts at the core's front face y = 0.0445, centre 0.0445 + 0.0205
-    front = _boxes(lay, 1)["brick"]
+    # front brick (module 2): starts at the core's front face y = 0.0445, centre 0.0445 + 0.0205
+    front = _boxes(lay, 2)["brick"]
     assert front.center_m == pytest.approx((0.0, 0.065, 0.0))
     assert front.half_size_m == pytest.approx((0.0205, 0.0205, 0.01775))
-    right = _boxes(lay, 2)["brick"]  # breadth first: front, right, back, left
+    right = _boxes(lay, 3)["brick"]  # breadth first: back, front, right, left
     assert right.center_m == pytest.approx((0.065, 0.0, 0.0))
+    back = _boxes(lay, 1)["brick"]
+    assert back.center_m == pytest.approx((0.0, -0.065, 0.0))
     left = _boxes(lay, 4)["brick"]
     assert left.center_m == pytest.approx((-0.065, 0.0, 0.0))
     assert lay.lowest_z_m == pytest.approx(-0.0225)

@@ -54,7 +54,7 @@ def test_core_slots():
 
 def test_breadth_first_order_in_growth_order():
     # children listed out of order in the JSON; modules are numbered breadth first, slots in the
-    # order front, right, back, left (core) / front, right, left (brick)
+    # order back, front, right, left (core) / front, right, left (brick)
     body = _place(
         {
             "type": "core",
@@ -70,18 +70,18 @@ def test_breadth_first_order_in_growth_order():
     )
     assert [m.path for m in body.modules] == [
         "",
-        "children.front",
         "children.back",
+        "children.front",
         "children.left",
         "children.front.children.front",
         "children.front.children.left",
     ]
     assert [m.index for m in body.modules] == [0, 1, 2, 3, 4, 5]
     assert body.modules[0].children == (1, 2, 3)
-    assert body.modules[1].children == (4, 5)
-    assert body.modules[4].parent == 1 and body.modules[4].slot == "front"
-    # actuators in module order: back LA (2), left hinge (3), front-front hinge (4), LA (5)
-    assert [m.index for m in body.actuators] == [2, 3, 4, 5]
+    assert body.modules[2].children == (4, 5)
+    assert body.modules[4].parent == 2 and body.modules[4].slot == "front"
+    # actuators in module order: back LA (1), left hinge (3), front-front hinge (4), LA (5)
+    assert [m.index for m in body.actuators] == [1, 3, 4, 5]
 
 
 def test_brick_slots_on_the_right_brick():

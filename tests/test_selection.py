@@ -117,12 +117,14 @@ def _fitness_of_size(batch):
 
 @pytest.mark.parametrize("crossover", [False, True])
 def test_crossover_switch_in_the_loop(tmp_path, crossover):
-    """crossover=False: every child is parent 1's genomes plus one mutation (at most one new
-    node, at most two connections added or one removed); True: NEAT crossover of both."""
+    """Reference bug copy_parent_1: every child is parent 1's genomes plus one mutation (at
+    most one new node, which replaces the link it splits by two, or one new link); without
+    it: NEAT crossover of both."""
     settings = EvolutionSettings(
-        population_size=8, offspring_size=30, generations=1, seed=4, crossover=crossover,
-        initial_mutations=25,
+        population_size=8, offspring_size=30, generations=1, seed=4,
+        reference_bugs=() if crossover else ("copy_parent_1",), initial_mutations=25,
     )  # fmt: skip
+    assert settings.crossover is crossover
     run = _Run(settings, _fitness_of_size, tmp_path, {})
     run.population = run._initial()
     run._evaluate(run.population)
@@ -139,7 +141,7 @@ def test_crossover_switch_in_the_loop(tmp_path, crossover):
             extra_n = set(c.nodes) - set(a.nodes)
             if not crossover:
                 assert set(a.nodes) <= set(c.nodes) and len(extra_n) <= 1
-                assert len(extra_c) + len(missing_c) <= 2
+                assert len(extra_c) <= 1 + len(extra_n) and len(missing_c) <= len(extra_n)
             else:
                 from_second += bool(set(c.connections) & (set(b.connections) - set(a.connections)))
     if crossover:

@@ -122,13 +122,19 @@ class ExperimentConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class EvolutionConfig:
-    """The (mu + lambda) EA: population size mu, offspring lambda, generations."""
+    """The (mu + lambda) EA: population size mu, offspring lambda, generations, and the
+    reference code's bugs to reproduce (`evomorph.evolution.settings.REFERENCE_BUGS`)."""
 
     population_size: int
     offspring_size: int
     generations: int
-    crossover: bool
     initial_mutations: int
+    reference_bugs: tuple[str, ...]
+
+    @property
+    def crossover(self) -> bool:
+        """NEAT crossover, unless the reference's ``copy_parent_1`` is reproduced."""
+        return "copy_parent_1" not in self.reference_bugs
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -182,7 +188,7 @@ class StudyConfig:
             offspring_size=ev.offspring_size,
             generations=ev.generations,
             seed=seed,
-            crossover=ev.crossover,
+            reference_bugs=ev.reference_bugs,
             initial_mutations=ev.initial_mutations,
             modules=self.condition(condition).modules,
         )
@@ -265,7 +271,13 @@ def study_config_from_dict(data: Any) -> StudyConfig:
     return StudyConfig(
         seeds=tuple(cfg["seeds"]),
         threads=cfg["threads"],
-        evolution=EvolutionConfig(**ev),
+        evolution=EvolutionConfig(
+            population_size=ev["population_size"],
+            offspring_size=ev["offspring_size"],
+            generations=ev["generations"],
+            initial_mutations=ev["initial_mutations"],
+            reference_bugs=tuple(ev["reference_bugs"]),
+        ),
         simulation=SimulationConfig(
             seconds=sim["seconds"],
             timestep_s=sim["timestep_s"],

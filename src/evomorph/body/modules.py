@@ -25,9 +25,11 @@ class ModuleType(StrEnum):
 
 ACTUATED_TYPES = frozenset({ModuleType.HINGE, ModuleType.LINEAR_ACTUATOR})
 
-#: Child slots of each module type, in the order in which bodies grow (SPEC.md §5).
+#: Child slots of each module type, in the order in which bodies grow: the reference's slot
+#: indices (pyrevolve/revolve_bot/revolve_module.py:26-30, BACK 0, FORWARD 1, RIGHT 2,
+#: LEFT 3; its body decoder visits the core's 0–3 and a brick's 1–3).
 SLOTS: dict[ModuleType, tuple[str, ...]] = {
-    ModuleType.CORE: ("front", "right", "back", "left"),
+    ModuleType.CORE: ("back", "front", "right", "left"),
     ModuleType.BRICK: ("front", "right", "left"),
     ModuleType.HINGE: ("front",),
     ModuleType.LINEAR_ACTUATOR: ("front",),

@@ -181,8 +181,9 @@ class _Run:
         self.identity = json.loads(
             json.dumps({"evolution": settings.identity(), **identity}, allow_nan=True)
         )
-        self.body_space = body_space(settings.modules, settings.operators)
-        self.brain_space = brain_space(settings.operators)
+        bugs = settings.cppn_bugs
+        self.body_space = body_space(settings.modules, settings.operators, reference_bugs=bugs)
+        self.brain_space = brain_space(settings.operators, reference_bugs=bugs)
         self.history = Journal(self.state_dir / "history.jsonl")
         self.evaluations = Journal(self.state_dir / "evaluations.jsonl")
         self.neat_state = random_state_for(settings.seed, "neat")

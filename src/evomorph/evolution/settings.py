@@ -6,7 +6,17 @@ from dataclasses import dataclass, field
 
 from evomorph.body.modules import ModuleType
 from evomorph.errors import InputError
-from evomorph.genome.neat_config import CppnOperators
+from evomorph.genome.neat_config import CPPN_REFERENCE_BUGS, CppnOperators
+
+#: The reference code's bugs a run can reproduce (``evolution.reference_bugs``), by name;
+#: evomorph does the corrected thing unless a name is listed.
+REFERENCE_BUGS: dict[str, str] = {
+    "copy_parent_1": (
+        "no crossover: every genome has the ID 0, and MultiNEAT's Mate returns the mother "
+        "for equal IDs, so the child is a copy of parent 1"
+    ),
+    **CPPN_REFERENCE_BUGS,
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -14,14 +24,14 @@ class EvolutionSettings:
     """A steady-state (mu + lambda) run of one condition and one seed (SPEC.md §8).
 
     ``modules``: the module types the body CPPN may place (a linear actuator only if listed).
-    ``crossover``: NEAT crossover (True) or the reference's copy of parent 1 (False).
+    ``reference_bugs``: names of `REFERENCE_BUGS` to reproduce (stored sorted).
     """
 
     population_size: int
     offspring_size: int
     generations: int
     seed: int
-    crossover: bool = True
+    reference_bugs: tuple[str, ...] = ()
     initial_mutations: int = 10
     modules: tuple[ModuleType, ...] = (ModuleType.BRICK, ModuleType.HINGE)
     operators: CppnOperators = field(default_factory=CppnOperators)
@@ -38,9 +48,32 @@ class EvolutionSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise InputError(f"evolution {name} must be an integer >= {low}, got {value!r}")
+        if isinstance(self.reference_bugs, str) or not all(
+            isinstance(b, str) for b in self.reference_bugs
+        ):
+            raise InputError(
+                f"evolution reference_bugs must be a list of names, got {self.reference_bugs!r}"
+            )
+        unknown = sorted(set(self.reference_bugs) - REFERENCE_BUGS.keys())
+        if unknown:
+            raise InputError(
+                f"evolution reference_bugs: unknown name(s) {unknown}; known: "
+                f"{', '.join(REFERENCE_BUGS)}"
+            )
+        object.__setattr__(self, "reference_bugs", tuple(sorted(set(self.reference_bugs))))
         object.__setattr__(self, "modules", tuple(ModuleType(m) for m in self.modules))
         if not self.modules or ModuleType.CORE in self.modules:
             raise InputError("evolution modules must list brick/hinge/linear_actuator types")
+
+    @property
+    def crossover(self) -> bool:
+        """NEAT crossover of the two parents, unless ``copy_parent_1`` is reproduced."""
+        return "copy_parent_1" not in self.reference_bugs
+
+    @property
+    def cppn_bugs(self) -> frozenset[str]:
+        """The listed bugs that the CPPN spaces reproduce."""
+        return frozenset(self.reference_bugs) & CPPN_REFERENCE_BUGS.keys()
 
     def identity(self) -> dict[str, object]:
         """Everything that determines the run's results, as JSON-ready data."""
@@ -50,7 +83,7 @@ class EvolutionSettings:
             "offspring_size": self.offspring_size,
             "generations": self.generations,
             "seed": self.seed,
-            "crossover": self.crossover,
+            "reference_bugs": list(self.reference_bugs),
             "initial_mutations": self.initial_mutations,
             "modules": [str(m) for m in self.modules],
             "operators": {k: getattr(ops, k) for k in ops.__dataclass_fields__},

@@ -3,12 +3,17 @@
 Inputs (1, x1, y1, z1, x2, y2, z2): the grid cells of two actuators; one tanh output c.
 Own weight w_i = 2·c(i, i) − 1, coupling w_ij = 2·c(i, j) − 1 for each coupled pair i < j
 (`evomorph.brain.weights.coupled_pairs`); actuators in `place(tree).actuators` order.
+Queried in the reference's order (pyrevolve/genotype/cppnneat/brain/develop.py:45-79): every
+own weight, then every coupled pair (i, j), i < j, lexicographically; the order matters only
+with the reference bug ``one_activation_step``, where each query sees the previous one's
+hidden values.
 A NaN output (possible only with huge identity chains) becomes weight −1 (c = 0).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 
 from neat.genome import DefaultGenome
 
@@ -20,10 +25,16 @@ from evomorph.genome.neat_config import CppnOperators, CppnSpace
 BRAIN_INPUTS: tuple[str, ...] = ("bias", "x1", "y1", "z1", "x2", "y2", "z2")
 
 
-def brain_space(ops: CppnOperators | None = None) -> CppnSpace:
+def brain_space(
+    ops: CppnOperators | None = None, *, reference_bugs: Collection[str] = ()
+) -> CppnSpace:
     """The genome space of brain CPPNs."""
     return CppnSpace(
-        name="brain", num_inputs=len(BRAIN_INPUTS), num_outputs=1, ops=ops or CppnOperators()
+        name="brain",
+        num_inputs=len(BRAIN_INPUTS),
+        num_outputs=1,
+        ops=ops or CppnOperators(),
+        reference_bugs=reference_bugs,
     )
 
 

@@ -127,15 +127,21 @@ properties:
         type: integer
         minimum: 0
         default: 300
-      crossover:
-        description: "NEAT crossover; false reproduces the reference's copy of parent 1"
-        type: boolean
-        default: true
       initial_mutations:
         description: mutations applied to each minimal initial genome
         type: integer
         minimum: 0
         default: 10
+      reference_bugs:
+        description: >-
+          bugs of the reference code to reproduce (config/README.md); none by default,
+          so evomorph does the corrected thing
+        type: array
+        items:
+          type: string
+          enum: [copy_parent_1, one_activation_step, discarded_severe_weights, bias_is_last_input]
+        uniqueItems: true
+        default: []
   simulation:
     type: object
     additionalProperties: false
