@@ -83,7 +83,7 @@ def test_bad_values_name_the_key(change, key) -> None:
 
 def test_reference_bugs_reach_the_run_settings_and_identity() -> None:
     from evomorph.config import config_schema
-    from evomorph.evolution.settings import REFERENCE_BUGS
+    from evomorph.evolution.settings import REFERENCE_BUGS, EvolutionSettings
 
     bugs = ["one_activation_step", "copy_parent_1"]
     study = study_config_from_dict(minimal(evolution={"reference_bugs": bugs}))
@@ -95,6 +95,10 @@ def test_reference_bugs_reach_the_run_settings_and_identity() -> None:
     assert "crossover" not in run.identity()
     default = study_config_from_dict(minimal()).evolution_settings("a", seed=1)
     assert default.identity() != run.identity()
+    with pytest.raises(InputError, match="unknown name"):
+        EvolutionSettings(
+            population_size=2, offspring_size=1, generations=0, seed=0, reference_bugs=("typo",)
+        )
     # the schema lists exactly the bugs evomorph can reproduce
     items = config_schema()["properties"]["evolution"]["properties"]["reference_bugs"]["items"]
     assert items["enum"] == list(REFERENCE_BUGS)
