@@ -124,16 +124,21 @@ class ExperimentConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class EvolutionConfig:
-    """The (mu + lambda) EA: population size mu, offspring lambda, generations, and how the
-    runs' random streams are seeded (``random_streams``: independent or common)."""
+    """The (mu + lambda) EA: population size mu, offspring lambda, generations, how the runs'
+    random streams are seeded (``random_streams``: independent or common), and the reference
+    code's bugs to reproduce (`evomorph.evolution.settings.REFERENCE_BUGS`)."""
 
     population_size: int
     offspring_size: int
     generations: int
-    crossover: bool
     initial_mutations: int
     random_streams: str
-    reference_bugs: tuple[str, ...] = ()
+    reference_bugs: tuple[str, ...]
+
+    @property
+    def crossover(self) -> bool:
+        """NEAT crossover, unless the reference's ``copy_parent_1`` is reproduced."""
+        return "copy_parent_1" not in self.reference_bugs
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -189,7 +194,7 @@ class StudyConfig:
             seed=seed,
             condition=self.condition(condition).name,
             random_streams=ev.random_streams,
-            crossover=ev.crossover,
+            reference_bugs=ev.reference_bugs,
             initial_mutations=ev.initial_mutations,
             modules=self.condition(condition).modules,
         )
@@ -301,7 +306,14 @@ def study_config_from_dict(data: Any) -> StudyConfig:
     return StudyConfig(
         seeds=tuple(cfg["seeds"]),
         threads=cfg["threads"],
-        evolution=EvolutionConfig(**{**ev, "reference_bugs": tuple(ev["reference_bugs"])}),
+        evolution=EvolutionConfig(
+            population_size=ev["population_size"],
+            offspring_size=ev["offspring_size"],
+            generations=ev["generations"],
+            initial_mutations=ev["initial_mutations"],
+            random_streams=ev["random_streams"],
+            reference_bugs=tuple(ev["reference_bugs"]),
+        ),
         simulation=SimulationConfig(
             seconds=sim["seconds"],
             timestep_s=sim["timestep_s"],

@@ -9,11 +9,30 @@ from dataclasses import dataclass, field
 
 from evomorph.body.modules import ModuleType
 from evomorph.errors import InputError
-from evomorph.genome.neat_config import CppnOperators, RandomState, random_state_for
+from evomorph.genome.neat_config import (
+    CPPN_REFERENCE_BUGS,
+    CppnOperators,
+    RandomState,
+    random_state_for,
+)
 
 #: How a run's random streams are seeded: from (condition, seed), or from the seed alone, so
 #: that runs of different conditions with one seed share their random numbers.
 RANDOM_STREAMS: tuple[str, ...] = ("independent", "common")
+
+#: The reference code's bugs a run can reproduce (``evolution.reference_bugs``), by name;
+#: evomorph does the corrected thing unless a name is listed.
+REFERENCE_BUGS: dict[str, str] = {
+    "copy_parent_1": (
+        "no crossover: every genome has the ID 0, and MultiNEAT's Mate returns the mother "
+        "for equal IDs, so the child is a copy of parent 1"
+    ),
+    **CPPN_REFERENCE_BUGS,
+    "la_target_metres": (
+        "the linear actuator's target is the CPG output o in metres, as the reference's "
+        "position motor does for every joint, instead of (o + 1)/2 of the stroke"
+    ),
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -21,8 +40,8 @@ class EvolutionSettings:
     """A steady-state (mu + lambda) run of one condition and one seed (SPEC.md §8).
 
     ``modules``: the module types the body CPPN may place (a linear actuator only if listed).
-    ``crossover``: NEAT crossover (True) or the reference's copy of parent 1 (False).
     ``condition`` and ``random_streams``: see `random_state`.
+    ``reference_bugs``: names of `REFERENCE_BUGS` to reproduce (stored sorted).
     """
 
     population_size: int
@@ -31,7 +50,7 @@ class EvolutionSettings:
     seed: int
     condition: str = ""
     random_streams: str = "independent"
-    crossover: bool = True
+    reference_bugs: tuple[str, ...] = ()
     initial_mutations: int = 10
     modules: tuple[ModuleType, ...] = (ModuleType.BRICK, ModuleType.HINGE)
     operators: CppnOperators = field(default_factory=CppnOperators)
@@ -48,6 +67,19 @@ class EvolutionSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise InputError(f"evolution {name} must be an integer >= {low}, got {value!r}")
+        if isinstance(self.reference_bugs, str) or not all(
+            isinstance(b, str) for b in self.reference_bugs
+        ):
+            raise InputError(
+                f"evolution reference_bugs must be a list of names, got {self.reference_bugs!r}"
+            )
+        unknown = sorted(set(self.reference_bugs) - REFERENCE_BUGS.keys())
+        if unknown:
+            raise InputError(
+                f"evolution reference_bugs: unknown name(s) {unknown}; known: "
+                f"{', '.join(REFERENCE_BUGS)}"
+            )
+        object.__setattr__(self, "reference_bugs", tuple(sorted(set(self.reference_bugs))))
         object.__setattr__(self, "modules", tuple(ModuleType(m) for m in self.modules))
         if not self.modules or ModuleType.CORE in self.modules:
             raise InputError("evolution modules must list brick/hinge/linear_actuator types")
@@ -73,6 +105,16 @@ class EvolutionSettings:
         digest = hashlib.sha256(text.encode()).digest()
         return random.Random(int.from_bytes(digest, "big")).getstate()
 
+    @property
+    def crossover(self) -> bool:
+        """NEAT crossover of the two parents, unless ``copy_parent_1`` is reproduced."""
+        return "copy_parent_1" not in self.reference_bugs
+
+    @property
+    def cppn_bugs(self) -> frozenset[str]:
+        """The listed bugs that the CPPN spaces reproduce."""
+        return frozenset(self.reference_bugs) & CPPN_REFERENCE_BUGS.keys()
+
     def identity(self) -> dict[str, object]:
         """Everything that determines the run's results, as JSON-ready data."""
         ops = self.operators
@@ -83,7 +125,7 @@ class EvolutionSettings:
             "seed": self.seed,
             "condition": self.condition,
             "random_streams": self.random_streams,
-            "crossover": self.crossover,
+            "reference_bugs": list(self.reference_bugs),
             "initial_mutations": self.initial_mutations,
             "modules": [str(m) for m in self.modules],
             "operators": {k: getattr(ops, k) for k in ops.__dataclass_fields__},

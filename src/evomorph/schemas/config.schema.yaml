@@ -134,10 +134,6 @@ properties:
         type: integer
         minimum: 0
         default: 300
-      crossover:
-        description: "NEAT crossover; false reproduces the reference's copy of parent 1"
-        type: boolean
-        default: true
       initial_mutations:
         description: mutations applied to each minimal initial genome
         type: integer
@@ -151,11 +147,17 @@ properties:
         default: independent
       reference_bugs:
         description: >-
-          bugs of the reference code to reproduce (config/README.md):
-          la_target_metres (the LA's target is the CPG output in metres)
+          bugs of the reference code to reproduce (config/README.md); none by default,
+          so evomorph does the corrected thing
         type: array
         items:
-          enum: [la_target_metres]
+          type: string
+          enum:
+            - copy_parent_1
+            - one_activation_step
+            - discarded_severe_weights
+            - bias_is_last_input
+            - la_target_metres
         uniqueItems: true
         default: []
   simulation:
