@@ -85,27 +85,27 @@ ORDERED = {
 
 def test_reference_actuator_order_substrate_and_pairs_by_hand():
     body = place(parse_body(ORDERED))
-    # evomorph numbers breadth first, core slots front, right, back, left: Q, R, P, T
+    # evomorph numbers breadth first, core slots back, front, right, left: R, Q, P, T
     assert [m.path for m in body.actuators] == [
-        "children.right",
         "children.back",
+        "children.right",
         "children.front.children.right",
         "children.left.children.right",
     ]
     # Revolve's SDF lists servomotors depth first, slots back, front, right, left: R, P, Q, T
-    assert sdf_order(body) == (1, 2, 0, 3)
+    assert sdf_order(body) == (0, 2, 1, 3)
     # substrate = (forward, right, down) = (y, x, −z); by Revolve's update_substrate rules:
     # Q in the core's RIGHT slot → (0,1,0); R in BACK → (−1,0,0); P: FORWARD then RIGHT →
     # (1,1,0); T: LEFT (0,−1,0), then the rolled brick's RIGHT slot: R_z(−90)·R_x(90)·(0,1,0)
     # = (0,0,1) → (0,−1,1)
     substrates = [substrate(m.cell) for m in body.actuators]
-    assert substrates == [(0, 1, 0), (-1, 0, 0), (1, 1, 0), (0, -1, 1)]
+    assert substrates == [(-1, 0, 0), (0, 1, 0), (1, 1, 0), (0, -1, 1)]
     # Manhattan ≤ 2: R–Q (2), P–Q (1); not R–P (3), Q–T (3), R–T (3), P–T (4). The first of
-    # each pair comes first in the SDF order: (R, Q) = (1, 0), (P, Q) = (2, 0)
-    assert coupled_pairs(body) == ((1, 0), (2, 0))
-    CpgWeights(own=(0.0,) * 4, coupling=((1, 0, 0.1), (2, 0, 0.3))).check_matches(body)
+    # each pair comes first in the SDF order: (R, Q) = (0, 1), (P, Q) = (2, 1)
+    assert coupled_pairs(body) == ((0, 1), (2, 1))
+    CpgWeights(own=(0.0,) * 4, coupling=((0, 1, 0.1), (2, 1, 0.3))).check_matches(body)
     with pytest.raises(InputError, match="reference's actuator order"):
-        CpgWeights(own=(0.0,) * 4, coupling=((0, 1, 0.1), (0, 2, 0.3))).check_matches(body)
+        CpgWeights(own=(0.0,) * 4, coupling=((1, 0, 0.1), (1, 2, 0.3))).check_matches(body)
     with pytest.raises(InputError, match="two different oscillators"):
         CpgWeights(own=(0.0,) * 2, coupling=((1, 1, 0.1),))
 
@@ -192,9 +192,10 @@ def test_one_activation_step_queries_own_weights_then_pairs_with_lagging_hidden_
 
     expected = develop_brain_cppn(lagging, body)
     assert develop_brain(space, space.from_dict(data, key=0), body) == expected
-    cells = [m.cell for m in body.actuators]
+    cells = [substrate(m.cell) for m in body.actuators]
+    own = [(cells[k], cells[k]) for k in sdf_order(body)]
     pairs = [(cells[i], cells[j]) for i, j in coupled_pairs(body)]
-    assert [(q[1:4], q[4:7]) for q in queries] == [(c, c) for c in cells] + pairs
+    assert [(q[1:4], q[4:7]) for q in queries] == own + pairs
     # the default evaluation uses this query's x1
     plain = brain_space()
     current = develop_brain_cppn(lambda q: [math.tanh(q[1])], body)
