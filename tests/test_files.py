@@ -1,13 +1,26 @@
-"""Atomic output: a target appears only complete, a failed write leaves nothing behind."""
+"""Atomic output: a target appears only complete, a failed write leaves nothing behind and is
+one `WriteError` naming the target; temporaries of a killed writer; an exclusive lock."""
 
 from __future__ import annotations
 
+import errno
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
-from evomorph.errors import InputError
-from evomorph.files import atomic_output, atomic_path, read_json, write_text_atomic
+import evomorph.files as files_module
+from evomorph.errors import InputError, WriteError
+from evomorph.files import (
+    atomic_output,
+    atomic_path,
+    exclusive_lock,
+    read_json,
+    remove_temporaries,
+    write_text_atomic,
+)
 
 
 def test_text_is_written_whole_with_ordinary_permissions(tmp_path: Path) -> None:
@@ -59,3 +72,78 @@ def test_read_json_names_the_file_on_every_failure(tmp_path: Path) -> None:
         with pytest.raises(InputError, match=why) as err:
             read_json(path)
         assert str(path) in str(err.value)
+
+
+@pytest.mark.parametrize("where", ["write", "fsync"])
+def test_a_full_disk_is_a_write_error_naming_the_target(tmp_path, monkeypatch, where) -> None:
+    out = tmp_path / "table.csv"
+    out.write_text("old")
+    full = OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    def fsync(fd):
+        raise full
+
+    if where == "fsync":
+        monkeypatch.setattr(files_module.os, "fsync", fsync)
+    with pytest.raises(WriteError) as err, atomic_output(out) as handle:
+        handle.write(b"new")
+        if where == "write":
+            raise full  # what a writer's handle.write raises on a full disk
+    assert str(err.value) == f"{out}: cannot write: No space left on device"
+    assert out.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["table.csv"]
+
+
+def test_an_error_about_another_file_is_not_blamed_on_the_target(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError), atomic_path(tmp_path / "out.png"):
+        (tmp_path / "missing-input.txt").read_text()
+
+
+def test_temporaries_of_a_killed_writer_are_removed_and_nothing_else(tmp_path) -> None:
+    out = tmp_path / "history.parquet"
+    left = [tmp_path / ".history.ab_12cd3.parquet", tmp_path / ".history.zzzzzzzz.parquet"]
+    others = [
+        tmp_path / ".history.parquet",
+        tmp_path / ".history.toolongname.parquet",
+        tmp_path / ".history.abcdefgh.json",
+        tmp_path / ".other.abcdefgh.parquet",
+        out,
+    ]
+    for path in left + others:
+        path.write_text("x")
+    assert sorted(remove_temporaries(out)) == sorted(left)
+    assert all(p.exists() for p in others) and not any(p.exists() for p in left)
+
+
+def test_the_lock_refuses_a_second_holder_naming_the_first(tmp_path) -> None:
+    lock = tmp_path / "run" / ".lock"
+    lock.parent.mkdir()
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from evomorph.files import exclusive_lock\n"
+            f"with exclusive_lock({str(lock)!r}, holder='test'):\n"
+            "    print('held', flush=True)\n"
+            "    sys.stdin.readline()\n",
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline() == "held\n"
+        with pytest.raises(InputError) as err, exclusive_lock(lock, holder="test"):
+            pass
+        assert str(err.value).startswith(f"{lock.parent}: another test (PID {holder.pid}) is")
+    finally:
+        holder.communicate("\n", timeout=30)
+    with exclusive_lock(lock, holder="test"):  # free again once the holder has gone
+        assert lock.read_text() == f"{os.getpid()}\n"
+    with (
+        exclusive_lock(lock, holder="test"),  # a second holder in the same process is refused
+        pytest.raises(InputError, match=f"PID {os.getpid()}"),
+        exclusive_lock(lock, holder="test"),
+    ):
+        pass

@@ -1,6 +1,7 @@
 """The ``evomorph`` command: parses arguments and calls the package; nothing else.
 
-Every subcommand exits with status 2 and one line on stderr for bad input.
+Every subcommand exits with status 2 and one line on stderr for bad input and for a file that
+cannot be written (docs/failure_modes.md).
 """
 
 from __future__ import annotations
@@ -618,15 +619,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    return " ".join(text.split("\n"))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one subcommand. Bad input, and a file that cannot be read or written (disk full,
+    read-only folder), end with exit status 2 and one line on stderr naming the file; an
+    interrupt (Ctrl-C) with status 130."""
     parser = build_parser()
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int | None] = args.func
+    prefix = f"evomorph {args.command}: error:"
     try:
         return int(func(args) or 0)
     except InputError as exc:
-        print(f"evomorph {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prefix} {_one_line(str(exc))}", file=sys.stderr)
         return 2
+    except OSError as exc:  # one not mapped where it arose: still one line naming the file
+        where = f"{exc.filename}: " if exc.filename is not None else ""
+        reason = exc.strerror or str(exc)
+        print(f"{prefix} {_one_line(where + reason)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"evomorph {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
