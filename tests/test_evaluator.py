@@ -217,9 +217,10 @@ def test_invalid_robots_do_not_stop_the_batch() -> None:
     assert "NaN" in results[2].reason and results[2].fitness == -math.inf
 
 
-def test_physics_blow_up_is_invalid(tmp_path, monkeypatch) -> None:
-    """MuJoCo resets silently after BADQACC: the warning, not only NaN, marks it invalid."""
-    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
+def test_physics_blow_up_is_invalid(tmp_path, monkeypatch, caplog) -> None:
+    """MuJoCo resets silently after BADQACC: the warning, not only NaN, marks it invalid, and
+    MuJoCo's message goes to the reason and the log, not to ./MUJOCO_LOG.TXT."""
+    monkeypatch.chdir(tmp_path)
     settings = SimulationSettings(seconds=3.0)
     prepared = prepare(_robot(SNAKE), PLAIN, settings)
     prepared.model.actuator_gainprm[:, 0] = 1e12  # absurd servo gain, unlimited force
@@ -232,7 +233,11 @@ def test_physics_blow_up_is_invalid(tmp_path, monkeypatch) -> None:
         prepared, settings, controls=0.7 * np.sign(np.sin(2 * np.pi * t)) * np.ones(8)
     )
     assert not result.valid and result.fitness == -math.inf
-    assert "blew up" in result.reason or "NaN" in result.reason
+    assert "blew up (MuJoCo warning BADQ" in result.reason
+    assert "Nan, Inf or huge value in QACC" in result.reason
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    logged = [r for r in caplog.records if r.name == "evomorph.mujoco"]
+    assert logged and "Nan, Inf or huge value in QACC" in logged[0].getMessage()
 
 
 def test_rough_terrain_evaluation_runs() -> None:

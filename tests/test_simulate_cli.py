@@ -154,3 +154,28 @@ def test_config_and_condition_simulate_as_the_condition_does(files, capsys, tmp_
     code = main(["simulate", files["robot"], "--config", str(config)])
     assert code == 2
     assert "--config and --condition go together" in capsys.readouterr().err
+
+
+def test_mujoco_warnings_go_to_the_reason_and_stderr_not_to_a_log_file(tmp_path) -> None:
+    """MuJoCo's default handler appends its warnings to ./MUJOCO_LOG.TXT: a robot that blows up
+    (legal flags: a 0.1 s step and 100 N linear actuators) leaves no such file in the folder the
+    command runs in; the warning is in its reason and on stderr."""
+    legs = {"type": "linear_actuator", "children": {"front": {"type": "brick"}}}
+    body = {
+        "type": "core",
+        "children": {
+            "front": {"type": "linear_actuator", "children": {"front": legs}},
+            "left": {"type": "linear_actuator"},
+            "right": {"type": "linear_actuator"},
+        },
+    }
+    (tmp_path / "robot.json").write_text(json.dumps(body))
+    command = [sys.executable, "-m", "evomorph.cli", "simulate", "robot.json", "--random-brain"]
+    command += ["1", "--seconds", "5", "--timestep", "0.1", "--la-force", "100"]
+    proc = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout.splitlines()[0])
+    assert result["valid"] is False
+    assert "MuJoCo warning BADQACC: Nan, Inf or huge value in QACC" in result["reason"]
+    assert "MuJoCo warning: Nan, Inf or huge value in QACC" in proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.json"]

@@ -1,4 +1,5 @@
-"""MuJoCo's profiling timers are off while evomorph simulates, and come back afterwards."""
+"""MuJoCo's profiling timers are off while evomorph simulates, and come back afterwards; the
+warning handler of `evomorph.sim.mjlog` and the timers' switch leave each other alone."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import threading
 import mujoco
 import pytest
 
+from evomorph.sim.mjlog import route_warnings
 from evomorph.sim.timers import timers_off
 
 STEP = mujoco.mjtTimer.mjTIMER_STEP
@@ -74,3 +76,39 @@ def test_an_exception_inside_the_block_still_restores_the_timer() -> None:
     with pytest.raises(RuntimeError), timers_off():
         raise RuntimeError("boom")
     assert _step_time_s() > 0.0
+
+
+def test_the_warning_handler_and_timers_off_coexist(tmp_path, monkeypatch, caplog) -> None:
+    """The handler is not an ``mjcb_*`` callback: timers_off still acts, its
+    mj_resetCallbacks keeps the handler, and a warning inside the block is logged, with no
+    MUJOCO_LOG.TXT in the current directory."""
+    monkeypatch.chdir(tmp_path)
+    assert route_warnings()
+    handler = mujoco.get_mju_user_warning()
+    model = mujoco.MjModel.from_xml_string(BALL)
+    with timers_off() as off:
+        assert off
+        assert mujoco.get_mju_user_warning() is handler
+        data = mujoco.MjData(model)
+        data.qvel[0] = 1e300  # "Nan, Inf or huge value in QVEL"
+        mujoco.mj_step(model, data)
+        assert _step_time_s() == 0.0
+    assert data.warning[mujoco.mjtWarning.mjWARN_BADQVEL].number == 1
+    assert mujoco.get_mju_user_warning() is handler
+    assert _step_time_s() > 0.0
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    assert any("huge value in QVEL" in r.getMessage() for r in caplog.records)
+
+
+def test_a_warning_handler_set_by_someone_else_is_kept() -> None:
+    route_warnings()
+    ours = mujoco.get_mju_user_warning()
+    seen: list[str] = []
+    mujoco.set_mju_user_warning(seen.append)
+    try:
+        assert not route_warnings()
+        assert mujoco.get_mju_user_warning() == seen.append
+        with timers_off() as off:
+            assert off  # a warning handler does not keep the timers on
+    finally:
+        mujoco.set_mju_user_warning(ours)

@@ -9,17 +9,21 @@ operations in Python with `mujoco.mj_step(model, data, nstep=k)` in C.
 Steering reads the core's pose (free-joint qpos) once per control tick. A robot whose state
 becomes NaN/inf or explodes (MuJoCo warnings BADQACC/BADQPOS/BADQVEL, after which MuJoCo
 silently resets the state; or a core leaving the plausible region) is invalid with fitness
-−inf and a reason; the batch goes on. Evaluation is deterministic, so the results do not
-depend on the number of workers.
+−inf and a reason that quotes MuJoCo's warning; the batch goes on. MuJoCo's warnings go to the
+log (`evomorph.sim.mjlog`), never to a ``MUJOCO_LOG.TXT`` in the current directory.
+Evaluation is deterministic, so the results do not depend on the number of workers.
 
 Units: seconds, metres, radians.
 """
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import math
 import multiprocessing
+import os
+import signal
 import sys
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -40,6 +44,7 @@ from evomorph.errors import InputError
 from evomorph.files import read_json
 from evomorph.fitness import directed_locomotion, path_length_m
 from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model
+from evomorph.sim.mjlog import route_warnings
 from evomorph.sim.timers import timers_off
 
 if TYPE_CHECKING:
@@ -260,6 +265,7 @@ def run_episode(
     to hold outputs fixed. ``on_frame(model, data, t)`` is called at the schedule's frame
     events (see `make_schedule(frame_hz=)`): the hook a renderer uses.
     """
+    route_warnings()
     model = prepared.model
     info = prepared.info
     if data is None:
@@ -311,11 +317,14 @@ def run_episode(
 
 
 def _score(data: mujoco.MjData, traj: np.ndarray, settings: SimulationSettings) -> EvaluationResult:
-    bad = [name for name, w in _BAD_WARNINGS if data.warning[w].number > 0]
+    bad = [
+        f"{name}: {mujoco.mju_warningText(w, data.warning[w].lastinfo)}"
+        for name, w in _BAD_WARNINGS
+        if data.warning[w].number > 0
+    ]
     if bad:
-        t = data.warning[_BAD_WARNINGS[0][1]].lastinfo
         return EvaluationResult.invalid(
-            f"physics blew up (MuJoCo warning {', '.join(bad)}; dof {t})", traj[:, :2].copy()
+            f"physics blew up (MuJoCo warning {'; '.join(bad)})", traj[:, :2].copy()
         )
     if not np.all(np.isfinite(traj)):
         return EvaluationResult.invalid("core position became NaN/inf", traj[:, :2].copy())
@@ -358,8 +367,23 @@ def _cost_estimate(robot: Robot) -> int:
 _worker_context: tuple[Terrain, SimulationSettings] | None = None
 
 
-def _init_worker(terrain: Terrain, settings: SimulationSettings) -> None:
+_PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Have the kernel kill this worker when the process that forked it dies (Linux; a no-op
+    elsewhere), so that a killed evaluator leaves no workers that hold its stdout and stderr
+    open. Exits at once if that process is already gone."""
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent_pid:  # it died before the line above took effect
+        os._exit(1)
+
+
+def _init_worker(terrain: Terrain, settings: SimulationSettings, parent_pid: int) -> None:
     global _worker_context
+    _die_with_parent(parent_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     _worker_context = (terrain, settings)
     threadpool_limits(limits=1, user_api="blas")
 
@@ -388,9 +412,12 @@ class Evaluator:
     1.57×, 2 processes 1.78× one worker). Results come back in input order and are
     bit-identical for any number of workers. Use as a context manager (or call `close`).
 
-    Evaluation keeps BLAS to one thread: its matrices are tiny, and the idle threads of a
-    BLAS pool otherwise spin on the cores the other workers need. It runs without MuJoCo's
-    profiling timers (`evomorph.sim.timers`): 11 % of a step, and nothing reads them.
+    The workers die with this process, even when it is killed (on Linux by the kernel's
+    parent-death signal, which fires when the thread that first called `evaluate` ends: call
+    it from a thread that lives as long as the evaluator). Evaluation keeps BLAS to one thread:
+    its matrices are tiny, and the idle threads of a BLAS pool otherwise spin on the cores the
+    other workers need. It runs without MuJoCo's profiling timers (`evomorph.sim.timers`):
+    11 % of a step, and nothing reads them.
     """
 
     def __init__(
@@ -420,7 +447,7 @@ class Evaluator:
                 max_workers=self.threads,
                 mp_context=_worker_context_method(),
                 initializer=_init_worker,
-                initargs=(self.terrain, self.settings),
+                initargs=(self.terrain, self.settings, os.getpid()),
             )
         # Longest first, so that no worker is left with a long robot while the others idle.
         order = sorted(range(len(batch)), key=lambda i: -_cost_estimate(batch[i]))
@@ -431,7 +458,7 @@ class Evaluator:
     def close(self) -> None:
         """Shut the worker processes down."""
         if self._pool is not None:
-            self._pool.shutdown()
+            self._pool.shutdown(cancel_futures=True)  # none left, unless interrupted
             self._pool = None
 
     def __enter__(self) -> Evaluator:
