@@ -13,6 +13,10 @@ neat-python (the global `random` module, swapped in by `neat_random`), one for s
 Files in the run directory: ``state/state.json`` (atomic, after every generation),
 ``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end
 ``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``.
+A run holds an exclusive lock on ``.evolve.lock`` in the run directory from start to end, so a
+second process on the same directory fails at once; it removes the temporaries of atomic
+writes that a killed run left behind, and checks the state file and the journals (their
+recorded SHA-256) before it computes anything.
 """
 
 from __future__ import annotations
@@ -37,8 +41,8 @@ from evomorph.errors import InputError
 from evomorph.evolution.records import EVALUATIONS_SCHEMA, HISTORY_SCHEMA, Journal, write_parquet
 from evomorph.evolution.selection import select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
-from evomorph.evolution.state import load_state, new_state_header
-from evomorph.files import write_text_atomic
+from evomorph.evolution.state import load_state, new_state_header, restart_hint, write_state
+from evomorph.files import exclusive_lock, remove_temporaries, write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import (
@@ -50,6 +54,9 @@ from evomorph.genome.neat_config import (
 )
 
 log = logging.getLogger("evomorph.evolve")
+
+#: The outputs a finished run writes into its directory.
+_OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
 
 
 class Outcome(Protocol):
@@ -183,8 +190,9 @@ class _Run:
         )
         self.body_space = body_space(settings.modules, settings.operators)
         self.brain_space = brain_space(settings.operators)
-        self.history = Journal(self.state_dir / "history.jsonl")
-        self.evaluations = Journal(self.state_dir / "evaluations.jsonl")
+        self.recovery = restart_hint(self.state_dir)
+        self.history = Journal(self.state_dir / "history.jsonl", recovery=self.recovery)
+        self.evaluations = Journal(self.state_dir / "evaluations.jsonl", recovery=self.recovery)
         self.neat_state = random_state_for(settings.seed, "neat")
         self.selection = random.Random()
         self.selection.setstate(random_state_for(settings.seed, "selection"))
@@ -192,7 +200,6 @@ class _Run:
         self.next_id = 0
         self.population: list[Individual] = []
         self.best: Individual | None = None
-        self.lengths = {"history": 0, "evaluations": 0}
 
     # -- individuals ----------------------------------------------------------------------
 
@@ -281,11 +288,18 @@ class _Run:
 
     # -- state ----------------------------------------------------------------------------
 
+    def _journal_records(self) -> dict[str, Any]:
+        return {"history": self.history.record(), "evaluations": self.evaluations.record()}
+
     def _commit(self, born: list[Individual]) -> None:
-        self.lengths["evaluations"] = self.evaluations.append(i.evaluation_row() for i in born)
-        self.lengths["history"] = self.history.append(
-            i.history_row(self.generation) for i in self.population
-        )
+        if self.generation == 0:
+            # Generation −1 (started, nothing finished) before the journals get their first
+            # rows: journals are never written without a state file.
+            start = {**new_state_header(self.identity), "generation": -1}
+            start["journals"] = self._journal_records()
+            write_state(self.state_path, json.dumps(start, allow_nan=True, separators=(",", ":")))
+        self.evaluations.append(i.evaluation_row() for i in born)
+        self.history.append(i.history_row(self.generation) for i in self.population)
         assert self.best is not None
         head = {
             **new_state_header(self.identity),
@@ -299,12 +313,14 @@ class _Run:
                 "body": self.body_space.tracker_state(),
                 "brain": self.brain_space.tracker_state(),
             },
-            "journals": dict(self.lengths),
+            "journals": self._journal_records(),
         }
         text = json.dumps(head, allow_nan=True, separators=(",", ":"))
         population = ",".join(ind.state_json() for ind in self.population)
-        text = f'{text[:-1]},"population":[{population}],"best":{self.best.state_json()}}}'
-        write_text_atomic(self.state_path, text)
+        write_state(
+            self.state_path,
+            f'{text[:-1]},"population":[{population}],"best":{self.best.state_json()}}}',
+        )
 
     def _individual_from(self, data: Mapping[str, Any]) -> Individual:
         key = int(data["id"])
@@ -324,13 +340,32 @@ class _Run:
         )
         return ind
 
+    def _refuse_journals_without_state(self) -> None:
+        for journal in (self.history, self.evaluations):
+            if journal.path.is_file() and journal.path.stat().st_size > 0:
+                raise InputError(
+                    f"{self.state_path}: missing, but {journal.path} holds finished "
+                    f"generations; restore the state file to resume, or {self.recovery}"
+                )
+
     def resume(self) -> int | None:
-        """Restore from the state file if there is one; the generation it holds, or None."""
+        """Restore from the state file if there is one, after checking it and the journals;
+        the generation it holds (−1: started, none finished), or None (no state file)."""
         if not self.state_path.exists():
-            self.history.reset(0)
-            self.evaluations.reset(0)
+            self._refuse_journals_without_state()
+            self.history.start()
+            self.evaluations.start()
             return None
         state = load_state(self.state_path, self.identity)
+        journals = state["journals"]
+        if not isinstance(journals, dict):
+            raise InputError(f"{self.state_path}: the state file is corrupt; {self.recovery}")
+        self.history.verify(journals.get("history"))
+        self.evaluations.verify(journals.get("evaluations"))
+        self.history.truncate()
+        self.evaluations.truncate()
+        if state["generation"] == -1:
+            return -1
         try:
             self.generation = int(state["generation"])
             self.next_id = int(state["next_id"])
@@ -340,17 +375,16 @@ class _Run:
             self.brain_space.restore_tracker(state["trackers"]["brain"])
             self.population = [self._individual_from(d) for d in state["population"]]
             self.best = self._individual_from(state["best"])
-            self.lengths = {k: int(state["journals"][k]) for k in ("history", "evaluations")}
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise InputError(
-                f"{self.state_path}: the state file is corrupt ({exc!r}); delete it to start over"
+                f"{self.state_path}: the state file is corrupt ({exc!r}); {self.recovery}"
             ) from None
         except InputError as exc:
             raise InputError(f"{self.state_path}: {exc}") from None
         if len(self.population) != self.settings.population_size:
-            raise InputError(f"{self.state_path}: the population has the wrong size")
-        self.history.reset(self.lengths["history"])
-        self.evaluations.reset(self.lengths["evaluations"])
+            raise InputError(
+                f"{self.state_path}: the population has the wrong size; {self.recovery}"
+            )
         return self.generation
 
     # -- outputs --------------------------------------------------------------------------
@@ -413,9 +447,14 @@ class _Run:
         )
 
     def run(self) -> EvolutionResult:
-        self.state_dir.mkdir(parents=True, exist_ok=True)
+        for name in (*_OUTPUTS, "state/state.json"):
+            for path in remove_temporaries(self.out_dir / name):
+                log.info("removed %s (a temporary file of a killed run)", path)
         resumed = self.resume()
-        if resumed is not None:
+        if resumed == -1:
+            log.info("resuming %s: no generation had finished, starting at 0", self.out_dir)
+            resumed = None
+        elif resumed is not None:
             log.info("resuming %s after generation %d", self.out_dir, resumed)
         stats: list[GenerationStats] = []
         started = time.perf_counter()
@@ -471,4 +510,5 @@ def evolve(
         (out / "state").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{out}: cannot create the run directory: {exc.strerror}") from None
-    return _Run(settings, evaluate, out, identity or {}).run()
+    with exclusive_lock(out / ".evolve.lock", holder="evomorph evolve"):
+        return _Run(settings, evaluate, out, identity or {}).run()

@@ -2,24 +2,35 @@
 
 It holds everything the next generation depends on: the population (genomes, fitness,
 records), the innovation trackers and node counters of both CPPN spaces, both random
-states, the next individual id, the best individual so far and the journals' lengths.
-A format marker and version, and a fingerprint of everything that determines the results
-(settings, condition, terrain, seed), make a foreign or stale file an error, never a
-silently wrong run.
+states, the next individual id, the best individual so far, and each journal's length and
+the SHA-256 of its content up to that length. A format marker and version, and a
+fingerprint of everything that determines the results (settings, condition, terrain, seed),
+make a foreign or stale file an error, never a silently wrong run.
+
+The file is sealed: its last key, ``sha256``, is the SHA-256 of the file's bytes without that
+key (the JSON object up to the comma before it, closed with ``}``), so any edit of the file
+(a digit of a fitness, ``next_id``) is found before a resumed run computes anything. A run
+that has started but not finished generation 0 has a state file with ``generation`` −1 and
+empty journals: journals are written only while a state file exists.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from evomorph.errors import InputError
+from evomorph.files import atomic_output
 
 STATE_FORMAT = "evomorph-evolve-state"
-STATE_VERSION = 1
+STATE_VERSION = 2
+
+_SEAL = re.compile(rb',"sha256":"([0-9a-f]{64})"\}')
+_SEAL_LENGTH = len(',"sha256":""}') + 64
 
 
 def fingerprint(identity: Mapping[str, Any]) -> str:
@@ -37,18 +48,45 @@ def new_state_header(identity: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+def restart_hint(state_dir: Path) -> str:
+    """How to recover from a damaged or foreign state: start the run again from scratch."""
+    return f"delete {state_dir} to restart this run from generation 0 (or use another --out)"
+
+
+def write_state(path: Path, payload: str) -> None:
+    """Write the state file ``path`` atomically: ``payload`` (a JSON object) sealed with its
+    SHA-256 as the last key (one pass over the bytes for the digest, no copy)."""
+    data = payload.encode("utf-8")
+    if not data.endswith(b"}") or data == b"{}":
+        raise ValueError("a state payload is a non-empty JSON object")
+    digest = hashlib.sha256(data).hexdigest().encode("ascii")
+    with atomic_output(path) as handle:
+        handle.write(memoryview(data)[:-1])
+        handle.write(b',"sha256":"' + digest + b'"}')
+
+
+def _seal_matches(data: bytes) -> bool:
+    if len(data) <= _SEAL_LENGTH:
+        return False
+    found = _SEAL.fullmatch(data, len(data) - _SEAL_LENGTH)
+    if found is None:
+        return False
+    payload = data[: len(data) - _SEAL_LENGTH] + b"}"
+    return hashlib.sha256(payload).hexdigest().encode("ascii") == found.group(1)
+
+
 def load_state(path: Path, identity: Mapping[str, Any]) -> dict[str, Any]:
     """Read a state file and check that it belongs to this run; `InputError` naming the file
-    if it is unreadable, corrupt, of another format or version, or of another run."""
-    hint = "delete it (or use another --out) to start the run afresh"
+    if it is unreadable, corrupt or edited, of another format or version, or of another run."""
+    hint = restart_hint(path.parent)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"{path}: cannot read the state file: {exc.strerror}") from None
+    try:
+        state = json.loads(data.decode("utf-8"))
     except UnicodeDecodeError:
         raise InputError(f"{path}: the state file is not text (corrupt); {hint}") from None
-    try:
-        state = json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}: the state file is corrupt ({exc}); {hint}") from None
     if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
@@ -57,6 +95,10 @@ def load_state(path: Path, identity: Mapping[str, Any]) -> dict[str, Any]:
         raise InputError(
             f"{path}: state file version {state.get('version')!r}, this evomorph reads "
             f"version {STATE_VERSION}; {hint}"
+        )
+    if not _seal_matches(data):
+        raise InputError(
+            f"{path}: the state file does not match its SHA-256 (edited or damaged); {hint}"
         )
     expected = fingerprint(identity)
     if state.get("fingerprint") != expected:
@@ -71,7 +113,9 @@ def load_state(path: Path, identity: Mapping[str, Any]) -> dict[str, Any]:
             f"{path}: the state file belongs to another run (config, condition, terrain or "
             f"seed){detail}; {hint}"
         )
-    required = {"generation", "next_id", "population", "journals", "random", "trackers"}
+    required = {"generation", "journals"}
+    if state.get("generation") != -1:
+        required |= {"next_id", "population", "best", "random", "trackers"}
     missing = sorted(required - set(state))
     if missing:
         raise InputError(f"{path}: the state file is incomplete (missing {missing}); {hint}")
