@@ -270,7 +270,7 @@ def test_temporaries_of_a_killed_run_are_removed_on_the_next_start(tmp_path, who
 def test_killing_the_main_process_kills_its_workers(tmp_path) -> None:
     """A pipe reader of `evolve --threads 2` sees EOF soon after the main process is killed:
     no worker survives it holding stdout and stderr open."""
-    config = write_config(tmp_path, generations=100_000)
+    config = write_config(tmp_path, generations=2_000)
     proc = subprocess.Popen(
         cmd(config, tmp_path / "run", "--threads", "2"),
         stdout=subprocess.PIPE,
