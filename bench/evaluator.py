@@ -2,10 +2,13 @@
 mixed), 30 s each, on plain and on rough terrain.
 
     python bench/evaluator.py [--json] [--repeats 5] [--robots 20]
+                              [--terrains plain rough procedural]
 
-For T in (plain, rough) it measures the evaluator on 1 and 2 worker threads (model compile,
-CPG, control loop, scoring: everything) and bare ``mj_step(m, d, nstep)`` of the same compiled
-models (no control, no Python loop), and reports
+Terrains: ``plain``; ``rough``, the configs' rough terrain (the reference study's hills mesh,
+kind ``reference``); ``procedural``, the procedural field (kind ``rough``, seed 1, 8 × 8 m).
+For each terrain T given (default: all three) it measures the evaluator on 1 and 2 worker
+threads (model compile, CPG, control loop, scoring: everything) and bare
+``mj_step(m, d, nstep)`` of the same compiled models (no control, no Python loop), and reports
 
 * ``T_evals_per_s_1``, ``T_evals_per_s_2``, ``T_raw_evals_per_s_1``;
 * ``T_ratio_to_raw`` = evaluator 1 worker / raw 1 worker; ``T_scaling`` = 2 workers / 1. In each
@@ -14,7 +17,8 @@ models (no control, no Python loop), and reports
   follows at once;
 * ``two_process_probe``: throughput per process of two busy processes relative to one (≈1 on
   two free cores; lower when the host takes the second core, which caps any scaling);
-* ``paper_study_hours``: 906,000 evaluations split 2:1 plain:rough at the 2-worker rates;
+* ``paper_study_hours``: 906,000 evaluations split 2:1 plain:rough at the 2-worker rates
+  (only when plain and rough are both measured);
   ``paper_study_hours_2_free_cores``: the same from the 1-worker CPU time per evaluation,
   assuming two free cores (what the study costs when nothing else runs);
 * ``T_cpu_s_per_eval_1``, ``T_cpu_ratio_to_raw``: CPU-time versions, and the load average, so
@@ -45,11 +49,16 @@ from evomorph.body.modules import ModuleType
 from evomorph.brain.weights import CpgWeights
 from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, prepare
 from evomorph.sim.random_bodies import random_body
-from evomorph.sim.terrain import plain_terrain, rough_terrain
+from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
 from evomorph.sim.timers import python_callbacks_set, timers_off
 
 PAPER_EVALUATIONS = 906_000
 SEED = 20220601
+TERRAINS = {
+    "plain": plain_terrain,
+    "rough": reference_terrain,
+    "procedural": lambda: rough_terrain(seed=1),
+}
 
 
 def bench_robots(n: int = 20, *, seed: int = SEED) -> list[Robot]:
@@ -155,6 +164,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--robots", type=int, default=20)
     parser.add_argument("--seconds", type=float, default=30.0)
+    parser.add_argument(
+        "--terrains", nargs="+", choices=TERRAINS, default=list(TERRAINS), metavar="T"
+    )
     args = parser.parse_args()
     settings = SimulationSettings(seconds=args.seconds)
     robots = bench_robots(args.robots)
@@ -172,8 +184,8 @@ def main() -> None:
     }
     # as in the evaluator and in raw stepping (off unless a callback was set from Python)
     out["mujoco_timers_off"] = not python_callbacks_set()
-    terrains = {"plain": plain_terrain(), "rough": rough_terrain(seed=1)}
-    for name, terrain in terrains.items():
+    for name in args.terrains:
+        terrain = TERRAINS[name]()
         rates = _evaluator_rates(terrain, settings, robots, args.repeats)
         one, two, one_cpu = rates["one"], rates["two"], rates["one_cpu"]
         raw, raw_cpu = rates["raw"], rates["raw_cpu"]
@@ -189,14 +201,18 @@ def main() -> None:
         out[f"{name}_cpu_ratio_to_raw_controlled"] = round(one_cpu / controlled_cpu, 3)
         if not args.json:
             print(f"{name}: {one:.2f} evals/s (1 worker), {two:.2f} (2), raw {raw:.2f}")
-    plain_share = PAPER_EVALUATIONS * 2 / 3
-    rough_share = PAPER_EVALUATIONS / 3
-    seconds = plain_share / out["plain_evals_per_s_2"] + rough_share / out["rough_evals_per_s_2"]
-    out["paper_study_hours"] = round(seconds / 3600, 2)
-    ideal = (
-        plain_share * out["plain_cpu_s_per_eval_1"] + rough_share * out["rough_cpu_s_per_eval_1"]
-    )
-    out["paper_study_hours_2_free_cores"] = round(ideal / 2 / 3600, 2)
+    if {"plain", "rough"} <= set(args.terrains):
+        plain_share = PAPER_EVALUATIONS * 2 / 3
+        rough_share = PAPER_EVALUATIONS / 3
+        seconds = (
+            plain_share / out["plain_evals_per_s_2"] + rough_share / out["rough_evals_per_s_2"]
+        )
+        out["paper_study_hours"] = round(seconds / 3600, 2)
+        ideal = (
+            plain_share * out["plain_cpu_s_per_eval_1"]
+            + rough_share * out["rough_cpu_s_per_eval_1"]
+        )
+        out["paper_study_hours_2_free_cores"] = round(ideal / 2 / 3600, 2)
     out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     print(json.dumps(out))
 

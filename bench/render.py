@@ -1,12 +1,12 @@
 """Wall time of rendering a 30 s video (the acceptance: <= 60 s on the 2-core dev machine).
 
-    python bench/render.py [--robot tests/data/render_walker.json] [--terrain plain rough]
+    python bench/render.py [--robot tests/data/render_walker.json] [--terrain plain reference]
                            [--seconds 30] [--fps 30] [--size 640x480] [--out-dir /tmp]
 
-Renders the robot's video on each terrain ('plain', 'rough' = the default study's rough
-terrain, or a terrain .npz) through the same code path as `evomorph render`, and prints one
-JSON line per terrain: GL backend, frames, wall time of the whole render (simulation,
-drawing, H.264 encoding, atomic write), of the simulation alone, and per frame.
+Renders the robot's video on each terrain ('plain', 'reference' = the configs' rough terrain,
+the study's hills mesh, or a terrain .npz) through the same code path as `evomorph render`,
+and prints one JSON line per terrain: GL backend, frames, wall time of the whole render
+(simulation, drawing, H.264 encoding, atomic write), of the simulation alone, and per frame.
 """
 
 from __future__ import annotations
@@ -19,21 +19,13 @@ from pathlib import Path
 
 from evomorph.sim import render
 from evomorph.sim.evaluator import SimulationSettings, evaluate_robot
-from evomorph.sim.terrain import load_terrain, plain_terrain, rough_terrain
-
-
-def _terrain(spec: str):
-    if spec == "plain":
-        return plain_terrain()
-    if spec == "rough":
-        return rough_terrain(size_m=10.0, roughness=1.0, seed=1, spacing_m=0.125)
-    return load_terrain(spec)
+from evomorph.sim.terrain import terrain_from_argument
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="tests/data/render_walker.json")
-    parser.add_argument("--terrain", nargs="+", default=["plain", "rough"])
+    parser.add_argument("--terrain", nargs="+", default=["plain", "reference"])
     parser.add_argument("--seconds", type=float, default=30.0)
     parser.add_argument("--fps", type=float, default=30.0)
     parser.add_argument("--size", default="640x480")
@@ -46,7 +38,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         out_dir = Path(args.out_dir or tmp)
         for spec in args.terrain:
-            terrain = _terrain(spec)
+            terrain = terrain_from_argument(spec)
             start = time.perf_counter()
             evaluate_robot(robot, terrain, settings)
             sim_s = time.perf_counter() - start

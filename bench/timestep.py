@@ -1,7 +1,8 @@
 """Time-step convergence test (SPEC.md §6): mean |fitness| of 20 random robots at a step dt
 against a 4x finer step, and NaN/blow-up counts.
 
-    python bench/timestep.py [--terrain plain|PATH.npz] [--robots 20] [--seed 0] 0.005 0.01
+    python bench/timestep.py [--terrain plain|reference|PATH.npz] [--robots 20] [--seed 0] \
+        0.005 0.01
     python bench/timestep.py --robot-files results/runs/plain_*/seed_*/best.json -- 0.005
 
 For every dt given it simulates the same robots at dt and dt/4 and prints one JSON line; the
@@ -21,12 +22,7 @@ import numpy as np
 
 from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, load_robot
 from evomorph.sim.random_bodies import random_robot_parts
-
-
-def _terrain(spec: str):
-    from evomorph.sim import terrain
-
-    return terrain.plain_terrain() if spec == "plain" else terrain.load_terrain(spec)
+from evomorph.sim.terrain import terrain_from_argument
 
 
 def _stats(results) -> dict:
@@ -56,7 +52,7 @@ def main() -> None:
     else:
         rng = np.random.default_rng(args.seed)
         robots = [Robot(*random_robot_parts(rng)) for _ in range(args.robots)]
-    terrain = _terrain(args.terrain)
+    terrain = terrain_from_argument(args.terrain)
     for dt in args.dts:
         row: dict = {"terrain": args.terrain, "dt": dt, "fine_dt": dt / 4}
         for key, step in (("coarse", dt), ("fine", dt / 4)):

@@ -27,11 +27,7 @@ terrains:
   plain:
     kind: plain
   rough:
-    kind: rough
-    size_m: 10.0
-    roughness: 1.0
-    spacing_m: 0.125
-    seed: 1
+    kind: reference # the reference study's hills mesh, as its Experiment 2 ran on it
 
 conditions:
   plain_nola:

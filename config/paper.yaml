@@ -29,15 +29,14 @@ terrains:
   plain:
     kind: plain
   rough:
-    kind: rough
-    size_m: 10.0
-    roughness: 1.0
-    spacing_m: 0.125
-    seed: 1
-  # A roughness sweep (the paper's future work): add terrains and conditions, e.g.
+    kind: reference # the reference study's hills mesh, as its Experiment 2 ran on it
+  # A roughness sweep (the paper's future work): procedural fields with the reference's
+  # statistics inside a disc of radius disc_radius_m around the start (roughness 1.0), e.g.
   # rough_05:
   #   kind: rough
+  #   size_m: 8.0
   #   roughness: 0.5
+  #   disc_radius_m: 3.3
   #   seed: 1
   # rough_20:
   #   kind: rough

@@ -138,19 +138,27 @@ def _run_rule_alone(project: Path, rule: str, *targets: str) -> None:
 
 
 def test_make_terrain(project: Path) -> None:
-    from evomorph.sim.terrain import load_terrain
+    from evomorph.sim.terrain import load_terrain, reference_terrain
 
-    _run_rule_alone(
-        project, "make_terrain", "results/terrains/rough.npz", "results/terrains/plain.npz"
-    )
+    # the tiny config plus the reference mesh, the configs' rough terrain
+    config = yaml.safe_load(TINY.read_text())
+    config["terrains"]["hills"] = {"kind": "reference"}
+    configfile = project / "with_reference.yaml"
+    configfile.write_text(yaml.safe_dump(config))
+    targets = [f"results/terrains/{name}.npz" for name in ("rough", "plain", "hills")]
+    _snakemake(project, *targets, "--allowed-rules", "make_terrain", configfile=configfile)
     rough = load_terrain(project / "results/terrains/rough.npz")
-    assert rough.kind == "rough" and rough.seed == 3
+    assert rough.kind == "rough" and rough.seed == 3 and rough.disc_radius_m == 3.3
     assert rough.size_m == pytest.approx(4.0) and rough.spacing_m == pytest.approx(0.125)
     assert 0.02 < float(rough.heights_m.max()) < 0.3  # hills of centimetres, per SPEC §7
     plain = load_terrain(project / "results/terrains/plain.npz")
     assert plain.kind == "plain" and float(np.abs(plain.heights_m).max()) == 0.0
-    assert imread(project / "results/terrains/rough.png").shape[0] > 10
-    assert (project / "benchmarks/make_terrain/rough.tsv").is_file()
+    hills = load_terrain(project / "results/terrains/hills.npz")
+    assert hills.kind == "reference" and hills.origin_m == (-3.875, -3.875)
+    assert np.array_equal(hills.heights_m, reference_terrain().heights_m)
+    for name in ("rough", "hills"):
+        assert imread(project / f"results/terrains/{name}.png").shape[0] > 10
+        assert (project / f"benchmarks/make_terrain/{name}.tsv").is_file()
 
 
 # -- evolve -------------------------------------------------------------------------------

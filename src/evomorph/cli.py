@@ -338,22 +338,53 @@ def _evolve(args: argparse.Namespace) -> None:
 
 
 def _terrain(args: argparse.Namespace) -> None:
-    from evomorph.sim.terrain import plain_terrain, rough_terrain, save_terrain
+    from evomorph.sim.terrain import (
+        plain_terrain,
+        reference_terrain,
+        rough_terrain,
+        save_terrain,
+    )
 
-    for option, value in (("--size", args.size), ("--roughness", args.roughness)):
-        if not value >= 0:
+    given = [
+        option
+        for option, value in (
+            ("--size", args.size),
+            ("--roughness", args.roughness),
+            ("--seed", args.seed),
+            ("--spacing", args.spacing),
+            ("--disc-radius", args.disc_radius),
+        )
+        if value is not None
+    ]
+    if args.kind == "reference" and given:
+        raise InputError(f"--kind reference (the study's hills mesh) takes no {', '.join(given)}")
+    for option, value in (
+        ("--size", args.size),
+        ("--roughness", args.roughness),
+        ("--disc-radius", args.disc_radius),
+    ):
+        if value is not None and not value >= 0:
             raise InputError(f"{option} must be >= 0, got {value}")
-    if not args.spacing > 0:
+    if args.spacing is not None and not args.spacing > 0:
         raise InputError(f"--spacing must be > 0, got {args.spacing}")
     if args.kind == "plain":
         terrain = plain_terrain()
+    elif args.kind == "reference":
+        terrain = reference_terrain()
     else:
         if args.seed is None:
             raise InputError("--seed is required for --kind rough")
-        if args.size == 0:
-            raise InputError("--size must be > 0 for --kind rough")
+        for option, value in (("--size", args.size), ("--disc-radius", args.disc_radius)):
+            if value == 0:
+                raise InputError(f"{option} must be > 0 for --kind rough")
+        optional = {
+            "size_m": args.size,
+            "roughness": args.roughness,
+            "spacing_m": args.spacing,
+            "disc_radius_m": args.disc_radius,
+        }
         terrain = rough_terrain(
-            size_m=args.size, roughness=args.roughness, seed=args.seed, spacing_m=args.spacing
+            seed=args.seed, **{k: v for k, v in optional.items() if v is not None}
         )
     print(json.dumps(save_terrain(terrain, args.out)))
 
@@ -497,7 +528,7 @@ def _add_render_parsers(sub) -> None:
         q.add_argument(
             "--terrain",
             default=None,
-            metavar="plain|PATH.npz",
+            metavar="plain|reference|PATH.npz",
             help="terrain (default plain, or the condition's terrain with --config)",
         )
         q.add_argument("--config", metavar="CONFIG.yaml", help="simulate as this study does")
@@ -551,11 +582,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "terrain", help="write a terrain (.npz + hill-shade .png); print its statistics as JSON"
     )
-    p.add_argument("--kind", choices=("plain", "rough"), required=True)
-    p.add_argument("--size", type=float, default=10.0, help="side of the square field (m)")
-    p.add_argument("--roughness", type=float, default=1.0, help="height scale (1.0 = reference)")
-    p.add_argument("--seed", type=int, help="generator seed (required for rough)")
-    p.add_argument("--spacing", type=float, default=0.125, help="grid step (m), <= 0.125")
+    p.add_argument(
+        "--kind",
+        choices=("plain", "reference", "rough"),
+        required=True,
+        help="plain; reference: the study's hills mesh; rough: the procedural field",
+    )
+    p.add_argument("--size", type=float, help="rough: side of the square field (m; default 8)")
+    p.add_argument("--roughness", type=float, help="rough: height scale (default 1.0)")
+    p.add_argument("--seed", type=int, help="rough: generator seed (required)")
+    p.add_argument("--spacing", type=float, help="rough: grid step (m), <= 0.125 (default)")
+    p.add_argument(
+        "--disc-radius", type=float, help="rough: radius of the rough disc (m; default 3.3)"
+    )
     p.add_argument("out", metavar="OUT.npz")
     p.set_defaults(func=_terrain)
 
@@ -566,7 +605,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--terrain",
         default=None,
-        help="'plain' or a terrain .npz (default: the condition's with --config, else plain)",
+        help="'plain', 'reference' or a terrain .npz (default: the condition's with --config, "
+        "else plain)",
     )
     p.add_argument("--seconds", type=float, default=None, help="simulated seconds (default 30)")
     p.add_argument("--timestep", type=float, default=None, help="physics step in s")

@@ -68,6 +68,10 @@ def validate_config(data: Any) -> dict[str, Any]:
         error = errors[0]
         if error.validator == "additionalProperties":
             message = error.message.replace("Additional properties are not allowed", "unknown key")
+        elif error.validator == "unevaluatedProperties":
+            message = error.message.replace("Unevaluated properties are not allowed", "unknown key")
+            if isinstance(error.instance, dict) and error.instance.get("kind") == "reference":
+                message += "; kind 'reference' (the study's hills mesh) takes no other key"
         else:
             message = error.message
         raise InputError(f"config key {_where(error)}: {message}")
@@ -76,23 +80,32 @@ def validate_config(data: Any) -> dict[str, Any]:
 
 @dataclass(frozen=True, kw_only=True)
 class TerrainConfig:
-    """One named terrain: kind "plain" or "rough"; size and spacing in m."""
+    """One named terrain: kind "plain", "reference" (the study's hills mesh) or "rough" (the
+    procedural field; its size, spacing and disc radius in m). A reference terrain has no
+    parameters (its fields are None)."""
 
     name: str
     kind: str
-    size_m: float
-    roughness: float
-    spacing_m: float
-    seed: int
+    size_m: float | None = None
+    roughness: float | None = None
+    spacing_m: float | None = None
+    seed: int | None = None
+    disc_radius_m: float | None = None
 
     def build(self) -> Terrain:
         """The terrain this entry describes (a rough one is generated from its seed)."""
-        from evomorph.sim.terrain import plain_terrain, rough_terrain
+        from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
 
         if self.kind == "plain":
             return plain_terrain()
+        if self.kind == "reference":
+            return reference_terrain()
         return rough_terrain(
-            size_m=self.size_m, roughness=self.roughness, seed=self.seed, spacing_m=self.spacing_m
+            size_m=self.size_m,
+            roughness=self.roughness,
+            seed=self.seed,
+            spacing_m=self.spacing_m,
+            disc_radius_m=self.disc_radius_m,
         )
 
 

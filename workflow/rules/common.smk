@@ -86,15 +86,15 @@ def figure_paths(stem):
     return [f"{RESULTS}/figures/{stem}.{ext}" for ext in FIGURE_FORMATS]
 
 
-def terrain_params(wildcards):
+def terrain_args(wildcards):
+    """The options of `evomorph terrain` that build one config terrain."""
     t = STUDY.terrains[wildcards.terrain]
-    return {
-        "kind": t.kind,
-        "size": t.size_m,
-        "roughness": t.roughness,
-        "seed": t.seed,
-        "spacing": t.spacing_m,
-    }
+    if t.kind != "rough":
+        return f"--kind {t.kind}"
+    return (
+        f"--kind rough --size {t.size_m} --roughness {t.roughness} --seed {t.seed}"
+        f" --spacing {t.spacing_m} --disc-radius {t.disc_radius_m}"
+    )
 
 
 def evolve_settings(wildcards):

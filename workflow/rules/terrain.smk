@@ -10,12 +10,6 @@ rule make_terrain:
     conda:
         "../envs/evomorph.yaml"
     params:
-        kind=lambda w: terrain_params(w)["kind"],
-        size=lambda w: terrain_params(w)["size"],
-        roughness=lambda w: terrain_params(w)["roughness"],
-        seed=lambda w: terrain_params(w)["seed"],
-        spacing=lambda w: terrain_params(w)["spacing"],
+        args=terrain_args,
     shell:
-        "evomorph terrain --kind {params.kind} --size {params.size}"
-        " --roughness {params.roughness} --seed {params.seed} --spacing {params.spacing}"
-        " {output.npz:q} > {log:q} 2>&1"
+        "evomorph terrain {params.args} {output.npz:q} > {log:q} 2>&1"

@@ -316,7 +316,7 @@ def plot_environments(
                 extent = (-half, half, -half, half)
             else:
                 step = float(terrain.spacing_m)
-                x0, y0 = -(nx - 1) * step / 2, -(ny - 1) * step / 2
+                x0, y0 = terrain.origin_x_m, terrain.origin_y_m
                 extent = (x0, x0 + (nx - 1) * step, y0, y0 + (ny - 1) * step)
             rgb, cmap, norm = _shaded_heights(heights, vmin, vmax)
             ax.imshow(rgb, origin="lower", extent=extent, interpolation="nearest")

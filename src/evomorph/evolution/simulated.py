@@ -9,13 +9,10 @@ parameters and a SHA-256 of its height grid; the number of threads is not part o
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from evomorph.body.tree import BodyNode
 from evomorph.brain.weights import CpgWeights
@@ -26,16 +23,17 @@ from evomorph.sim.terrain import Terrain
 
 
 def terrain_identity(terrain: Terrain) -> dict[str, Any]:
-    """Kind, spacing, size, roughness, seed and a SHA-256 of the height grid."""
-    heights = np.ascontiguousarray(terrain.heights_m, dtype="<f8")
+    """Kind, spacing, size, origin, roughness, seed, disc radius and a SHA-256 of the heights."""
     return {
         "kind": terrain.kind,
         "spacing_m": float(terrain.spacing_m),
         "size_m": float(terrain.size_m),
+        "origin_m": [terrain.origin_x_m, terrain.origin_y_m],
         "roughness": float(terrain.roughness),
         "seed": terrain.seed,
-        "shape": list(heights.shape),
-        "heights_sha256": hashlib.sha256(heights.tobytes()).hexdigest(),
+        "disc_radius_m": terrain.disc_radius_m,
+        "shape": list(terrain.shape),
+        "heights_sha256": terrain.heights_sha256(),
     }
 
 

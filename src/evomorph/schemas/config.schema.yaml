@@ -13,33 +13,48 @@ $defs:
     pattern: "^[A-Za-z0-9_]+$"
   terrain:
     type: object
-    additionalProperties: false
+    # The procedural keys (and their defaults) apply to plain and rough only; a reference
+    # terrain takes no other key (unevaluatedProperties sees the keys of the branch taken).
+    unevaluatedProperties: false
     required: [kind]
     properties:
       kind:
-        description: "plain: a flat plane; rough: a seeded procedural height field (SPEC.md §7)"
-        enum: [plain, rough]
-      size_m:
-        description: side of the square height field, m
-        type: number
-        exclusiveMinimum: 0
-        default: 10.0
-      roughness:
-        description: height scale; 1.0 = the reference hills, 0 = flat
-        type: number
-        minimum: 0
-        default: 1.0
-      spacing_m:
-        description: height-field grid spacing, m
-        type: number
-        exclusiveMinimum: 0
-        maximum: 1.0
-        default: 0.125
-      seed:
-        description: seed of the terrain generator
-        type: integer
-        minimum: 0
-        default: 1
+        description: >-
+          plain: a flat plane; reference: the reference study's hills mesh (no parameters);
+          rough: a seeded procedural height field with the reference's statistics
+        enum: [plain, reference, rough]
+    if:
+      properties:
+        kind:
+          enum: [plain, rough]
+    then:
+      properties:
+        size_m:
+          description: side of the square height field, m
+          type: number
+          exclusiveMinimum: 0
+          default: 8.0
+        roughness:
+          description: height scale; 1.0 = the reference hills, 0 = flat
+          type: number
+          minimum: 0
+          default: 1.0
+        spacing_m:
+          description: height-field grid spacing, m
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1.0
+          default: 0.125
+        seed:
+          description: seed of the terrain generator
+          type: integer
+          minimum: 0
+          default: 1
+        disc_radius_m:
+          description: radius of the rough disc around the start, m (flat beyond)
+          type: number
+          exclusiveMinimum: 0
+          default: 3.3
   linear_actuator:
     type: object
     additionalProperties: false

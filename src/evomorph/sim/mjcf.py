@@ -15,11 +15,12 @@ MuJoCo derives the inertia of each group from the real geometry.
   Gazebo with a model's default ``self_collide = false``). Friction 1.0 on robot and ground.
   Every robot-terrain geom pair is an explicit ``<pair>`` and no geom takes part in MuJoCo's
   dynamic (contype/conaffinity) collisions, so no step tests a geom pair that cannot touch.
-* Plain terrain: an infinite plane at z = 0. Rough terrain: a height field whose heights are
-  the terrain grid (row i ↔ y, column j ↔ x, as MuJoCo stores height fields) padded with
-  ``FLAT_MARGIN_M`` of flat ground at z = 0 on every side (the grid's border is flat at 0), and
-  a floor plane ``FLOOR_GAP_M`` below the lowest terrain point beyond that, so that no robot can
-  fall off the world (a plane at z = 0 would cover the field's hollows).
+* Plain terrain: an infinite plane at z = 0. Rough and reference terrains: a height field whose
+  heights are the terrain grid (row i ↔ y, column j ↔ x, as MuJoCo stores height fields; its
+  vertices at the grid's vertices, wherever the grid lies) padded with ``FLAT_MARGIN_M`` of
+  flat ground at z = 0 on every side (the grid's border is flat at 0), and a floor plane
+  ``FLOOR_GAP_M`` below the lowest terrain point beyond that, so that no robot can fall off the
+  world (a plane at z = 0 would cover the field's hollows).
 * Placement: core at the origin facing +y, the robot's lowest point ``CLEARANCE_M`` above the
   highest terrain point under its footprint.
 
@@ -144,15 +145,18 @@ def _part_rgba(part: str, is_linear_actuator: bool) -> str:
 
 @dataclass(frozen=True, kw_only=True)
 class HeightField:
-    """The MuJoCo height field of a rough terrain: its grid padded with `FLAT_MARGIN_M` of flat
+    """The MuJoCo height field of a terrain grid: the grid padded with `FLAT_MARGIN_M` of flat
     ground (z = 0) on every side. ``half_x_m``/``half_y_m``: half extents (m); the geom sits at
-    ``base_z_m`` (the lowest point) and spans ``elevation_m``; ``data``: heights normalised to
-    0 … 1, row-major, as ``MjModel.hfield_data`` takes them."""
+    (``centre_x_m``, ``centre_y_m``, ``base_z_m``) (the grid's centre; the lowest point) and
+    spans ``elevation_m``; ``data``: heights normalised to 0 … 1, row-major, as
+    ``MjModel.hfield_data`` takes them."""
 
     nrow: int
     ncol: int
     half_x_m: float
     half_y_m: float
+    centre_x_m: float
+    centre_y_m: float
     base_z_m: float
     elevation_m: float
     data: np.ndarray
@@ -160,8 +164,8 @@ class HeightField:
 
 @functools.lru_cache(maxsize=8)
 def height_field(terrain: Terrain) -> HeightField:
-    """The `HeightField` of a rough ``terrain``, computed once per terrain (every robot
-    evaluated on it uses the same one)."""
+    """The `HeightField` of a rough or reference ``terrain``, computed once per terrain (every
+    robot evaluated on it uses the same one)."""
     pad = math.ceil(FLAT_MARGIN_M / float(terrain.spacing_m) - 1e-9)
     heights = np.pad(np.asarray(terrain.heights_m, dtype=float), pad)
     lo, hi = float(heights.min()), float(heights.max())
@@ -175,6 +179,8 @@ def height_field(terrain: Terrain) -> HeightField:
         ncol=nx,
         half_x_m=(nx - 1) * sp / 2.0,
         half_y_m=(ny - 1) * sp / 2.0,
+        centre_x_m=terrain.origin_x_m + terrain.extent_m[0] / 2.0,
+        centre_y_m=terrain.origin_y_m + terrain.extent_m[1] / 2.0,
         base_z_m=lo,
         elevation_m=elevation,
         data=data,
@@ -193,8 +199,9 @@ def _terrain_xml(terrain: Terrain) -> tuple[str, str, tuple[str, ...]]:
         f'size="{_f(hf.half_x_m)} {_f(hf.half_y_m)} {_f(hf.elevation_m)} {_f(base)}"/></asset>'
     )
     lo = hf.base_z_m
+    centre = f"{_f(hf.centre_x_m)} {_f(hf.centre_y_m)} {_f(lo)}"
     world = (
-        f'<geom name="field" type="hfield" hfield="terrain" pos="0 0 {_f(lo)}" {look}/>'
+        f'<geom name="field" type="hfield" hfield="terrain" pos="{centre}" {look}/>'
         f'<geom name="floor" type="plane" size="0 0 1" pos="0 0 {_f(lo - FLOOR_GAP_M)}" {look}/>'
     )
     return asset, world, ("field", "floor")

@@ -243,24 +243,6 @@ def _check_out(path: str | Path, suffixes: tuple[str, ...]) -> Path:
     return p
 
 
-def _ground_z(terrain: Terrain, x: float, y: float) -> float:
-    """Terrain height (m) at (x, y): piecewise linear in the grid, 0 outside it."""
-    h = np.asarray(terrain.heights_m, dtype=float)
-    ny, nx = h.shape
-    if terrain.kind == "plain" or nx < 2 or ny < 2:
-        return 0.0
-    s = float(terrain.spacing_m)
-    u = (x - terrain.origin_x_m) / s
-    v = (y - terrain.origin_y_m) / s
-    if not (0.0 <= u <= nx - 1 and 0.0 <= v <= ny - 1):
-        return 0.0
-    j, i = min(int(u), nx - 2), min(int(v), ny - 2)
-    a, b = u - j, v - i
-    top = h[i + 1, j] * (1 - a) + h[i + 1, j + 1] * a
-    bottom = h[i, j] * (1 - a) + h[i, j + 1] * a
-    return float(bottom * (1 - b) + top * b)
-
-
 class FrameRenderer:
     """Offscreen frames of one compiled robot model: a free camera whose look-at point
     follows the core, plus the target direction, the core's path and a ground grid."""
@@ -334,7 +316,7 @@ class FrameRenderer:
             mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, px, a, b)
 
     def _on_ground(self, x: float, y: float) -> np.ndarray:
-        return np.array([x, y, _ground_z(self.terrain, x, y) + LIFT_M])
+        return np.array([x, y, self.terrain.height_at(x, y) + LIFT_M])
 
     def _decorate(self, core: np.ndarray) -> None:
         if self.start_xy is None:

@@ -1,39 +1,47 @@
-"""Terrains: the plain ground and a seeded procedural field of small hills (SPEC.md §7).
+"""Terrains: the plain ground, the reference study's hills mesh, and a seeded procedural field.
 
 A `Terrain` is a height grid in metres: ``heights_m[i, j]`` is the height at
-x = origin_x_m + j·spacing_m, y = origin_y_m + i·spacing_m, with the grid centred on
-the world origin. Between vertices the surface is piecewise linear (as MuJoCo's height
-field); outside the grid the ground is the plane z = 0.
+x = origin_x_m + j·spacing_m, y = origin_y_m + i·spacing_m. Between vertices the surface is
+piecewise linear, each cell split along its (i, j)–(i+1, j+1) diagonal, as MuJoCo's height
+field (`Terrain.height_at`); outside the grid the ground is the plane z = 0. The robot starts
+at the world origin.
 
-The rough terrain ("random smooth hills on flat ground") is built on a 0.125 m lattice
-from two Gaussian-smoothed white-noise fields, all randomness from
-``np.random.default_rng(seed)``:
+* ``plain``: a flat plane (a 1 × 1 zero grid).
+* ``reference``: the hills mesh of the reference study (Revolve's
+  ``models/hills_scaled/meshes/hills_scaled.dae``, shipped in ``evomorph/data`` with its
+  NOTICE), its vertex heights on their 0.125 m grid (`evomorph.sim.collada`): x ∈ [−3.875,
+  3.875] m, y ∈ [−3.875, 4.0] m, rough over a disc of radius ≈ 3.3 m around the start and
+  flat beyond. No parameters.
+* ``rough``: a procedural field for sweeps, rough over a disc of radius ``disc_radius_m``
+  around the start and flat beyond, with the reference's statistics inside the disc. Built on
+  a 0.125 m lattice, all randomness from ``np.random.default_rng(seed)``: a smooth field
+  (σ = ``hill_sigma_m``) and a fine one (σ = ``bump_sigma_m``) are mixed (share
+  ``bump_share`` of the fine one) and rank-mapped onto an exact standard normal u over the
+  vertices where the ground is rough, so every seed has the same distribution of heights
+  there; then h = base + cap·tanh(a·u₊^p / cap) − b·u₋^q (u₊ = max(u, 0), u₋ = max(−u, 0)),
+  faded to 0 over ``edge_m`` across the disc's edge (half inside, half outside) and over
+  ``border_m`` at the field's border, and multiplied by ``roughness``. The parameters were
+  fitted to the reference inside its disc (bench/tune_terrain.py); tests/test_terrain.py
+  checks the statistics within 0.5, 1 and 2 m, the disc and the whole field.
 
-* g1, a smooth field (σ = ``hill_sigma_m``) whose excursions above ``hill_threshold``
-  are the hills and whose excursions below −``dip_threshold`` are shallow dips; between
-  them the ground is exactly flat (0);
-* g2, a fine field (σ = ``bump_sigma_m``) that makes each hill lumpy, with several tops,
-  as the reference Blender mesh;
-
-h = H·tanh(a·u^p·max(1 + β·g2, 0) / H) − b·v^p with u = max(g1 − c_up, 0),
-v = max(−g1 − c_dn, 0); then h fades to 0 over ``edge_m`` at the border (so that the
-surrounding plane meets it without a step) and is multiplied by ``roughness``.
-The parameters were tuned so that `terrain_statistics` at roughness 1.0 on 10 × 10 m
-matches `REFERENCE_STATISTICS` (tests/test_terrain.py checks it). Grids finer than
-0.125 m resample the same surface (linear interpolation), so a seed means the same hills
-at any spacing.
+`terrain_statistics` describes a terrain over its whole grid and within those radii of the
+start. Grids finer than 0.125 m resample the procedural surface (linear interpolation), so a
+seed means the same hills at any spacing.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
+import lzma
 import math
 import os
 import zipfile
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
+from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,47 +50,43 @@ from scipy import ndimage, special
 from evomorph.errors import InputError
 from evomorph.files import atomic_output
 
-#: The lattice (m) on which the hills are defined and the statistics are measured.
+#: The lattice (m) on which the procedural hills are defined (the reference mesh's grid step).
 LATTICE_M = 0.125
 #: A peak is a grid vertex that is ≥ its 8 neighbours and higher than this (m).
 PEAK_MIN_HEIGHT_M = 0.02
 #: A vertex is flat when |height| is below this (m).
 FLAT_TOLERANCE_M = 1e-4
-#: Area of the reference hills mesh (≈ 7.8 × 7.9 m), to compare peak counts (m²).
-REFERENCE_AREA_M2 = 7.8 * 7.9
-#: Statistics of the reference hills mesh (SPEC.md §7), in the units of `terrain_statistics`.
-REFERENCE_STATISTICS: Mapping[str, float] = {
-    "min_height_m": -0.074,
-    "max_height_m": 0.136,
-    "std_height_m": 0.027,
-    "flat_fraction": 0.45,
-    "peaks_per_reference_area": 140.0,
-    "median_peak_height_m": 0.063,
-    "autocorrelation_half_m": 0.3,
-    "slope_median_deg": 1.3,
-    "slope_p90_deg": 14.0,
-    "slope_p99_deg": 27.0,
-}
+#: Radii (m) around the start within which `terrain_statistics` also describes the ground.
+STATISTICS_RADII_M = (0.5, 1.0, 2.0)
+#: Radius (m) of the reference mesh's rough disc around the start (measured; the default disc
+#: of the procedural field).
+REFERENCE_DISC_RADIUS_M = 3.3
+#: The shipped reference mesh (xz-compressed COLLADA) in the package's data folder.
+REFERENCE_MESH = "data/hills_scaled.dae.xz"
+#: SHA-256 of the decompressed mesh, as in the reference repository (data/NOTICE.md).
+REFERENCE_MESH_SHA256 = "af8e502ce72b6387a66d8f5923cfcf04626b380594ab09a5ec4c1db52b5c54fe"
 #: The first key and value of a terrain .npz file's metadata.
 FILE_FORMAT = "evomorph.terrain/1"
 
-TerrainKind = Literal["plain", "rough"]
+TerrainKind = Literal["plain", "rough", "reference"]
+TERRAIN_KINDS: tuple[str, ...] = get_args(TerrainKind)
 
 
 @dataclass(frozen=True, kw_only=True)
 class HillParameters:
-    """Parameters of the rough-terrain generator (see the module docstring); lengths in m."""
+    """Parameters of the procedural generator (see the module docstring); lengths in m."""
 
-    hill_sigma_m: float = 0.6539
-    bump_sigma_m: float = 0.0501
-    bump_gain: float = 1.7915
-    hill_threshold: float = 0.001
-    hill_gain_m: float = 0.0223
-    exponent: float = 1.4708
-    hill_cap_m: float = 0.1356
-    dip_threshold: float = 0.7037
-    dip_gain_m: float = 0.0159
-    edge_m: float = 0.25
+    hill_sigma_m: float = 0.1605
+    bump_sigma_m: float = 0.0666
+    bump_share: float = 0.415
+    base_m: float = 0.0242
+    up_gain_m: float = 0.0339
+    up_exponent: float = 1.2987
+    cap_m: float = 0.1323
+    down_gain_m: float = 0.0234
+    down_exponent: float = 1.0082
+    edge_m: float = 0.5
+    border_m: float = 0.25
 
 
 DEFAULT_HILLS = HillParameters()
@@ -90,24 +94,28 @@ DEFAULT_HILLS = HillParameters()
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class Terrain:
-    """A height grid (m) centred on the world origin; see the module docstring.
+    """A height grid (m); see the module docstring.
 
     ``heights_m``: (ny, nx) read-only float array; ``spacing_m``: grid step (m);
-    ``size_m``: extent of the grid along x and y, (n − 1)·spacing (m; 0 for plain);
-    ``roughness``: height scale (1.0 = reference); ``seed``: the generator seed (None: plain).
+    ``origin_m``: (x, y) of vertex [0, 0] (m), None: the grid is centred on the world origin;
+    ``roughness``: height scale (1.0 = reference); ``seed``: the generator seed (None: not
+    procedural); ``hills``: the generator's parameters; ``disc_radius_m``: radius (m) of the
+    rough disc around the start (None for plain).
     """
 
     kind: TerrainKind
     heights_m: NDArray[np.float64]
     spacing_m: float
-    size_m: float
+    origin_m: tuple[float, float] | None = None
     roughness: float = 0.0
     seed: int | None = None
     hills: HillParameters | None = field(default=None)
+    disc_radius_m: float | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in ("plain", "rough"):
-            raise InputError(f"terrain kind must be 'plain' or 'rough', got {self.kind!r}")
+        if self.kind not in TERRAIN_KINDS:
+            allowed = ", ".join(repr(k) for k in TERRAIN_KINDS)
+            raise InputError(f"terrain kind must be one of {allowed}, got {self.kind!r}")
         heights = np.array(self.heights_m, dtype=np.float64)
         if heights.ndim != 2 or min(heights.shape) < 1:
             raise InputError(f"terrain heights must be a non-empty 2-D grid, got {heights.shape}")
@@ -117,6 +125,15 @@ class Terrain:
             raise InputError(f"terrain spacing must be positive, got {self.spacing_m!r} m")
         heights.setflags(write=False)
         object.__setattr__(self, "heights_m", heights)
+        if self.origin_m is None:
+            ny, nx = heights.shape
+            centred = (-(nx - 1) * self.spacing_m / 2 + 0.0, -(ny - 1) * self.spacing_m / 2 + 0.0)
+            object.__setattr__(self, "origin_m", centred)
+        else:
+            x, y = (float(v) for v in self.origin_m)
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise InputError(f"terrain origin must be finite, got {self.origin_m!r} m")
+            object.__setattr__(self, "origin_m", (x, y))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -126,17 +143,55 @@ class Terrain:
     @property
     def origin_x_m(self) -> float:
         """x of column 0 (m)."""
-        return -(self.shape[1] - 1) * self.spacing_m / 2
+        return self.origin_m[0]  # type: ignore[index]
 
     @property
     def origin_y_m(self) -> float:
         """y of row 0 (m)."""
-        return -(self.shape[0] - 1) * self.spacing_m / 2
+        return self.origin_m[1]  # type: ignore[index]
+
+    @property
+    def extent_m(self) -> tuple[float, float]:
+        """Extent of the grid along x and y, (n − 1)·spacing (m; 0 for plain)."""
+        ny, nx = self.shape
+        return ((nx - 1) * self.spacing_m, (ny - 1) * self.spacing_m)
+
+    @property
+    def size_m(self) -> float:
+        """The larger side of the grid (m; 0 for plain)."""
+        return max(self.extent_m)
 
     @property
     def height_range_m(self) -> tuple[float, float]:
         """(lowest, highest) height of the grid (m), e.g. to normalise a MuJoCo hfield."""
         return (float(self.heights_m.min()), float(self.heights_m.max()))
+
+    def vertex_xy_m(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """x and y (m) of every vertex, two (ny, nx) arrays."""
+        ny, nx = self.shape
+        x = self.origin_x_m + self.spacing_m * np.arange(nx)
+        y = self.origin_y_m + self.spacing_m * np.arange(ny)
+        xx, yy = np.meshgrid(x, y)
+        return xx, yy
+
+    def height_at(self, x: float, y: float) -> float:
+        """The surface height (m) at (x, y) (m): linear on the two triangles of each cell,
+        split along the (i, j)–(i+1, j+1) diagonal as MuJoCo's height field; 0 outside."""
+        ny, nx = self.shape
+        if nx < 2 or ny < 2:
+            return 0.0
+        u = (x - self.origin_x_m) / self.spacing_m
+        v = (y - self.origin_y_m) / self.spacing_m
+        if not (0.0 <= u <= nx - 1 and 0.0 <= v <= ny - 1):
+            return 0.0
+        j, i = min(int(u), nx - 2), min(int(v), ny - 2)
+        a, b = u - j, v - i
+        h = self.heights_m
+        if a >= b:  # the triangle (i, j), (i, j+1), (i+1, j+1)
+            z = h[i, j] + a * (h[i, j + 1] - h[i, j]) + b * (h[i + 1, j + 1] - h[i, j + 1])
+        else:  # the triangle (i, j), (i+1, j), (i+1, j+1)
+            z = h[i, j] + b * (h[i + 1, j] - h[i, j]) + a * (h[i + 1, j + 1] - h[i + 1, j])
+        return float(z)
 
     def max_height_m(self, x0: float, x1: float, y0: float, y1: float) -> float:
         """Highest terrain point (m) over the rectangle [x0, x1] × [y0, y1] (m); 0 outside the grid.
@@ -163,6 +218,11 @@ class Terrain:
             best = max(best, 0.0)
         return best
 
+    def heights_sha256(self) -> str:
+        """SHA-256 of the height grid (little-endian float64, row-major)."""
+        heights = np.ascontiguousarray(self.heights_m, dtype="<f8")
+        return hashlib.sha256(heights.tobytes()).hexdigest()
+
     def metadata(self) -> dict[str, Any]:
         """JSON-ready description of the terrain (everything but the heights)."""
         return {
@@ -174,13 +234,42 @@ class Terrain:
             "seed": self.seed,
             "shape": list(self.shape),
             "origin_m": [self.origin_x_m, self.origin_y_m],
+            "disc_radius_m": self.disc_radius_m,
             "hills": asdict(self.hills) if self.hills is not None else None,
         }
 
 
 def plain_terrain() -> Terrain:
     """The plain ground: a 1 × 1 zero grid (the simulator uses a plane)."""
-    return Terrain(kind="plain", heights_m=np.zeros((1, 1)), spacing_m=LATTICE_M, size_m=0.0)
+    return Terrain(kind="plain", heights_m=np.zeros((1, 1)), spacing_m=LATTICE_M)
+
+
+@functools.cache
+def reference_terrain() -> Terrain:
+    """The reference study's hills mesh as a terrain: its vertex heights on its grid (one
+    object per process, so the simulator builds its height field once)."""
+    from evomorph.sim.collada import height_grid_from_collada
+
+    where = resources.files("evomorph").joinpath(REFERENCE_MESH)
+    try:
+        text = lzma.decompress(where.read_bytes())
+    except (OSError, lzma.LZMAError) as exc:
+        raise InputError(f"the reference mesh {REFERENCE_MESH} cannot be read: {exc}") from None
+    digest = hashlib.sha256(text).hexdigest()
+    if digest != REFERENCE_MESH_SHA256:
+        raise InputError(
+            f"the reference mesh {REFERENCE_MESH} is not the study's (SHA-256 {digest}, "
+            f"expected {REFERENCE_MESH_SHA256}); reinstall evomorph"
+        )
+    grid = height_grid_from_collada(text, source=REFERENCE_MESH)
+    return Terrain(
+        kind="reference",
+        heights_m=grid.heights_m,
+        spacing_m=grid.spacing_m,
+        origin_m=(grid.origin_x_m, grid.origin_y_m),
+        roughness=1.0,
+        disc_radius_m=REFERENCE_DISC_RADIUS_M,
+    )
 
 
 def _check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -203,38 +292,57 @@ def _smoothed_noise(rng: np.random.Generator, n: int, sigma_cells: float) -> NDA
     return core * math.sqrt(4 * math.pi * sigma_cells**2)
 
 
-def _hills_on_lattice(n: int, seed: int, hills: HillParameters) -> NDArray[np.float64]:
+def _smoothstep(t: NDArray[np.float64]) -> NDArray[np.float64]:
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3 - 2 * t)
+
+
+def _fade(n: int, disc_radius_m: float, hills: HillParameters) -> NDArray[np.float64]:
+    """(n, n) weights 0 … 1 on the lattice centred on the origin: 1 inside the disc, falling to
+    0 across its edge (over ``edge_m``, centred on the radius) and at the field's border."""
+    coords = (np.arange(n) - (n - 1) / 2) * LATTICE_M
+    r = np.hypot(coords[None, :], coords[:, None])
+    edge = max(hills.edge_m, 1e-9)
+    disc = _smoothstep((disc_radius_m + edge / 2 - r) / edge)
+    idx = np.arange(n)
+    border = max(hills.border_m, 1e-9)
+    ramp = _smoothstep(np.minimum(idx, n - 1 - idx) * LATTICE_M / border)
+    return disc * ramp[:, None] * ramp[None, :]
+
+
+def _hills_on_lattice(
+    n: int, seed: int, disc_radius_m: float, hills: HillParameters
+) -> NDArray[np.float64]:
     """Reference-roughness heights (m) on an (n, n) lattice of step `LATTICE_M`."""
     rng = np.random.default_rng(seed)
-    # g1 is rank-mapped onto an exact standard normal and g2 standardised, so that every
-    # realisation has the same share of hills and flat ground (only their layout varies).
-    g1 = _smoothed_noise(rng, n, hills.hill_sigma_m / LATTICE_M)
-    ranks = np.argsort(np.argsort(g1, axis=None, kind="stable"), kind="stable")
-    g1 = special.ndtri((ranks + 0.5) / ranks.size).reshape(g1.shape)
-    g2 = _smoothed_noise(rng, n, hills.bump_sigma_m / LATTICE_M)
-    g2 = (g2 - g2.mean()) / g2.std()
-    up = np.maximum(g1 - hills.hill_threshold, 0.0) ** hills.exponent
-    raw = hills.hill_gain_m * up * np.maximum(1.0 + hills.bump_gain * g2, 0.0)
-    down = np.maximum(-g1 - hills.dip_threshold, 0.0) ** hills.exponent
-    h = hills.hill_cap_m * np.tanh(raw / hills.hill_cap_m) - hills.dip_gain_m * down
-    if hills.edge_m > 0:  # fade to the surrounding plane: smoothstep over edge_m
-        idx = np.arange(n)
-        dist = np.minimum(idx, n - 1 - idx) * LATTICE_M / hills.edge_m
-        ramp = np.clip(dist, 0.0, 1.0)
-        ramp = ramp * ramp * (3 - 2 * ramp)
-        h = h * ramp[:, None] * ramp[None, :]
-    return h + 0.0  # no negative zeros
+    coarse = _smoothed_noise(rng, n, hills.hill_sigma_m / LATTICE_M)
+    fine = _smoothed_noise(rng, n, hills.bump_sigma_m / LATTICE_M)
+    weight = _fade(n, disc_radius_m, hills)
+    rough = weight > 0
+    u = np.zeros((n, n))
+    if rough.any():
+        # Rank-mapped onto an exact standard normal where the ground is rough, so that every
+        # seed has the same distribution of heights there (only their layout varies).
+        mixed = (1 - hills.bump_share) * coarse[rough] + hills.bump_share * fine[rough]
+        ranks = np.argsort(np.argsort(mixed, kind="stable"), kind="stable")
+        u[rough] = special.ndtri((ranks + 0.5) / ranks.size)
+    up = hills.up_gain_m * np.maximum(u, 0.0) ** hills.up_exponent
+    down = hills.down_gain_m * np.maximum(-u, 0.0) ** hills.down_exponent
+    h = hills.base_m + hills.cap_m * np.tanh(up / hills.cap_m) - down
+    return h * weight + 0.0  # no negative zeros
 
 
 def rough_terrain(
     *,
-    size_m: float = 10.0,
+    size_m: float = 8.0,
     roughness: float = 1.0,
     seed: int,
     spacing_m: float = LATTICE_M,
+    disc_radius_m: float = REFERENCE_DISC_RADIUS_M,
     hills: HillParameters = DEFAULT_HILLS,
 ) -> Terrain:
-    """A seeded field of small hills, ``size_m`` × ``size_m`` (m), centred on the origin.
+    """A seeded procedural field, ``size_m`` × ``size_m`` (m) centred on the start, rough over
+    a disc of radius ``disc_radius_m`` (m) around it (clipped by the field's border).
 
     ``roughness`` scales every height (1.0 = the reference statistics, 0 = flat);
     ``spacing_m`` ≤ 0.125 m must divide ``size_m``. Same arguments → identical array.
@@ -242,6 +350,7 @@ def rough_terrain(
     size = _check_positive("size_m", size_m)
     rough = _check_positive("roughness", roughness, allow_zero=True)
     spacing = _check_positive("spacing_m", spacing_m)
+    radius = _check_positive("disc_radius_m", disc_radius_m)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed must be a non-negative integer, got {seed!r}")
     if spacing > LATTICE_M + 1e-12:
@@ -255,7 +364,7 @@ def rough_terrain(
     n = int(round(cells)) + 1
     extent = (n - 1) * spacing
     n_lat = int(math.ceil(extent / LATTICE_M - 1e-9)) + 1
-    lattice = _hills_on_lattice(n_lat, int(seed), hills)
+    lattice = _hills_on_lattice(n_lat, int(seed), radius, hills)
     if n_lat == n and abs(spacing - LATTICE_M) < 1e-12:
         heights = lattice
     else:  # resample the lattice surface (both centred on the origin) linearly
@@ -267,76 +376,117 @@ def rough_terrain(
         kind="rough",
         heights_m=rough * heights + 0.0,
         spacing_m=spacing,
-        size_m=extent,
         roughness=rough,
         seed=int(seed),
         hills=hills,
+        disc_radius_m=radius,
     )
 
 
-def _autocorrelation_half_m(heights: NDArray[np.float64], spacing_m: float) -> float | None:
-    """Lag (m) where the height autocorrelation along the grid axes first drops to 0.5."""
-    centred = heights - heights.mean()
-    var = float(np.mean(centred * centred))
+def _autocorrelation_half_m(
+    heights: NDArray[np.float64], inside: NDArray[np.bool_], spacing_m: float
+) -> float | None:
+    """Lag (m) where the height autocorrelation along the grid axes, over vertex pairs that
+    are both ``inside``, first drops to 0.5 (mean and variance of the heights inside)."""
+    values = heights[inside]
+    if values.size < 3:
+        return None
+    centred = np.where(inside, heights - values.mean(), 0.0)
+    var = float(np.mean(values * values) - values.mean() ** 2)
     ny, nx = heights.shape
-    if var <= 0 or min(nx, ny) < 3:
+    if var <= 1e-18 or min(nx, ny) < 3:
         return None
     previous = 1.0
     for k in range(1, min(nx, ny) // 2 + 1):
-        along_x = float(np.mean(centred[:, :-k] * centred[:, k:]))
-        along_y = float(np.mean(centred[:-k] * centred[k:]))
-        current = 0.5 * (along_x + along_y) / var
+        sums, pairs = 0.0, 0
+        for a, b, both in (
+            (centred[:, :-k], centred[:, k:], inside[:, :-k] & inside[:, k:]),
+            (centred[:-k], centred[k:], inside[:-k] & inside[k:]),
+        ):
+            sums += float(np.sum(a * b))
+            pairs += int(np.count_nonzero(both))
+        if pairs == 0:
+            return None
+        current = sums / pairs / var
         if current <= 0.5:
             return spacing_m * (k - 1 + (previous - 0.5) / (previous - current))
         previous = current
     return None
 
 
-def terrain_statistics(terrain: Terrain) -> dict[str, Any]:
-    """Statistics of a terrain's height grid, comparable with `REFERENCE_STATISTICS`.
+def region_statistics(terrain: Terrain, radius_m: float | None = None) -> dict[str, Any]:
+    """Statistics of the terrain's grid vertices within ``radius_m`` (m) of the start (the
+    world origin), or of all of them (None).
 
-    Over all grid vertices: min/max/std of the height (m, population std); ``flat_fraction``:
-    vertices with |h| < 0.1 mm; ``peaks``: vertices ≥ all 8 neighbours (missing neighbours
-    outside the grid ignored) and higher than 2 cm, also per m² and scaled to the
-    reference mesh's 7.8 × 7.9 m (``peaks_per_reference_area``); ``median_peak_height_m``;
-    ``autocorrelation_half_m``: the lag where the mean-removed height autocorrelation,
-    averaged over the x and y grid axes, falls to 0.5 (linear interpolation between
-    lags); slopes: the angle of the gradient from central finite differences on the grid
-    (one-sided at the border), median / 90th / 99th percentile in degrees.
-    Undefined values (e.g. no peaks) are None.
+    ``vertices``, ``area_m2`` (vertices × spacing²); mean/min/max/std of the height (m,
+    population std); ``flat_fraction``: vertices with |h| < 0.1 mm; ``peaks``: vertices ≥ all
+    8 neighbours (missing neighbours outside the grid ignored) and higher than 2 cm, also per
+    m²; ``median_peak_height_m``; ``autocorrelation_half_m``: the lag where the mean-removed
+    height autocorrelation along the grid axes (pairs of vertices both in the region) falls to
+    0.5 (linear interpolation between lags); slopes: the angle of the gradient from central
+    finite differences on the whole grid (one-sided at its border), median / 90th / 99th
+    percentile in degrees. Undefined values (e.g. no peaks) are None.
     """
     h = terrain.heights_m
     ny, nx = h.shape
     s = terrain.spacing_m
-    area = (nx - 1) * (ny - 1) * s * s
+    if radius_m is None:
+        inside = np.ones(h.shape, dtype=bool)
+    else:
+        xx, yy = terrain.vertex_xy_m()
+        inside = np.hypot(xx, yy) <= radius_m + 1e-9
     if min(nx, ny) >= 2:
         gy, gx = np.gradient(h, s)
         slope = np.degrees(np.arctan(np.hypot(gx, gy)))
     else:
         slope = np.zeros_like(h)
     neighbourhood = ndimage.maximum_filter(h, size=3, mode="constant", cval=-np.inf)
-    peak_heights = h[(h >= neighbourhood) & (h > PEAK_MIN_HEIGHT_M)]
+    values = h[inside]
+    area = values.size * s * s
+    if values.size == 0:  # a region between vertices: the ground is the plane z = 0 there
+        values, slopes = np.zeros(1), np.zeros(1)
+    else:
+        slopes = slope[inside]
+    peak_heights = h[inside & (h >= neighbourhood) & (h > PEAK_MIN_HEIGHT_M)]
     n_peaks = int(peak_heights.size)
-    per_m2 = n_peaks / area if area > 0 else 0.0
+    return {
+        "radius_m": radius_m,
+        "vertices": int(np.count_nonzero(inside)),
+        "area_m2": area,
+        "mean_height_m": float(values.mean()),
+        "min_height_m": float(values.min()),
+        "max_height_m": float(values.max()),
+        "std_height_m": float(values.std()),
+        "flat_fraction": float(np.mean(np.abs(values) < FLAT_TOLERANCE_M)),
+        "peaks": n_peaks,
+        "peaks_per_m2": n_peaks / area if area > 0 else 0.0,
+        "median_peak_height_m": float(np.median(peak_heights)) if n_peaks else None,
+        "autocorrelation_half_m": _autocorrelation_half_m(h, inside, s),
+        "slope_median_deg": float(np.median(slopes)),
+        "slope_p90_deg": float(np.percentile(slopes, 90)),
+        "slope_p99_deg": float(np.percentile(slopes, 99)),
+    }
+
+
+def terrain_statistics(terrain: Terrain) -> dict[str, Any]:
+    """The terrain's parameters and `region_statistics` over the whole grid, plus ``within``:
+    the same within each of `STATISTICS_RADII_M` of the start (keys "0.5", "1", "2") and
+    within its rough disc ("disc", where it has one)."""
+    within = {f"{r:g}": region_statistics(terrain, r) for r in STATISTICS_RADII_M}
+    if terrain.disc_radius_m is not None:
+        within["disc"] = region_statistics(terrain, terrain.disc_radius_m)
     return {
         "kind": terrain.kind,
         "size_m": terrain.size_m,
-        "spacing_m": s,
+        "extent_m": list(terrain.extent_m),
+        "spacing_m": terrain.spacing_m,
         "roughness": terrain.roughness,
         "seed": terrain.seed,
-        "shape": [ny, nx],
-        "min_height_m": float(h.min()),
-        "max_height_m": float(h.max()),
-        "std_height_m": float(h.std()),
-        "flat_fraction": float(np.mean(np.abs(h) < FLAT_TOLERANCE_M)),
-        "peaks": n_peaks,
-        "peaks_per_m2": per_m2,
-        "peaks_per_reference_area": per_m2 * REFERENCE_AREA_M2,
-        "median_peak_height_m": float(np.median(peak_heights)) if n_peaks else None,
-        "autocorrelation_half_m": _autocorrelation_half_m(h, s),
-        "slope_median_deg": float(np.median(slope)),
-        "slope_p90_deg": float(np.percentile(slope, 90)),
-        "slope_p99_deg": float(np.percentile(slope, 99)),
+        "disc_radius_m": terrain.disc_radius_m,
+        "shape": list(terrain.shape),
+        "origin_m": [terrain.origin_x_m, terrain.origin_y_m],
+        **region_statistics(terrain),
+        "within": within,
     }
 
 
@@ -354,8 +504,6 @@ def _hillshade_png(terrain: Terrain, handle: Any) -> None:
     fig = Figure(figsize=(6, 5), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    half_x = (terrain.shape[1] - 1) * terrain.spacing_m / 2
-    half_y = (terrain.shape[0] - 1) * terrain.spacing_m / 2
     if min(terrain.shape) >= 2:
         light = colors.LightSource(azdeg=315, altdeg=45)
         rgb = light.shade(
@@ -367,15 +515,26 @@ def _hillshade_png(terrain: Terrain, handle: Any) -> None:
             dy=terrain.spacing_m * 100,
             blend_mode="overlay",
         )
-        ax.imshow(rgb, origin="lower", extent=(-half_x, half_x, -half_y, half_y))
+        width, depth = terrain.extent_m
+        x0, y0 = terrain.origin_x_m, terrain.origin_y_m
+        half = terrain.spacing_m / 2  # each pixel is centred on its vertex
+        extent = (x0 - half, x0 + width + half, y0 - half, y0 + depth + half)
+        ax.imshow(rgb, origin="lower", extent=extent)
     else:
-        half_x = half_y = 5.0
         ax.imshow(_colormap(cmap)(norm(h_cm)), origin="lower", extent=(-5, 5, -5, 5))
     ax.set_xlabel("x (m, east)")
     ax.set_ylabel("y (m, north)")
     title = f"{terrain.kind} terrain"
     if terrain.kind == "rough":
         title += f", roughness {terrain.roughness:g}, seed {terrain.seed}"
+    elif terrain.kind == "reference":
+        title += " (the study's hills mesh)"
+    if terrain.disc_radius_m is not None:
+        from matplotlib.patches import Circle
+
+        disc = Circle((0, 0), terrain.disc_radius_m, fill=False, linestyle=":", color="0.3")
+        ax.add_patch(disc)
+    ax.plot([0], [0], marker="^", color="k", markersize=5)
     ax.set_title(title)
     fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="height (cm)")
     fig.savefig(handle, format="png")
@@ -437,14 +596,17 @@ def load_terrain(path: str | os.PathLike[str]) -> Terrain:
         raise InputError(f"terrain file {src}: not an evomorph terrain (format {FILE_FORMAT!r})")
     try:
         hills = HillParameters(**meta["hills"]) if meta.get("hills") else None
+        origin = meta.get("origin_m")
+        radius = meta.get("disc_radius_m")
         return Terrain(
             kind=meta["kind"],
             heights_m=heights,
             spacing_m=spacing,
-            size_m=float(meta["size_m"]),
+            origin_m=None if origin is None else (float(origin[0]), float(origin[1])),
             roughness=float(meta["roughness"]),
             seed=None if meta["seed"] is None else int(meta["seed"]),
             hills=hills,
+            disc_radius_m=None if radius is None else float(radius),
         )
     except InputError as exc:
         raise InputError(f"terrain file {src}: {exc}") from None
@@ -453,9 +615,14 @@ def load_terrain(path: str | os.PathLike[str]) -> Terrain:
 
 
 def terrain_from_argument(text: str) -> Terrain:
-    """The terrain named on a command line: ``plain`` or the path of a terrain .npz."""
+    """The terrain named on a command line: ``plain``, ``reference`` (the study's hills mesh)
+    or the path of a terrain .npz."""
     if text == "plain":
         return plain_terrain()
+    if text == "reference":
+        return reference_terrain()
     if not Path(text).is_file():
-        raise InputError(f"unknown terrain {text!r}: give 'plain' or the path of a terrain .npz")
+        raise InputError(
+            f"unknown terrain {text!r}: give 'plain', 'reference' or the path of a terrain .npz"
+        )
     return load_terrain(text)
