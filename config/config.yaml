@@ -13,7 +13,8 @@ evolution:
   generations: 25
   initial_mutations: 10
   # Bugs of the reference code to reproduce (config/README.md), e.g. [copy_parent_1,
-  # one_activation_step, discarded_severe_weights, bias_is_last_input] for all of them.
+  # one_activation_step, discarded_severe_weights, bias_is_last_input, la_target_metres]
+  # for all of them.
   reference_bugs: []
 
 simulation:

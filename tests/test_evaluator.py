@@ -193,7 +193,7 @@ def test_la_target_in_metres_reproduces_the_reference_bug() -> None:
     tree = parse_body(
         {
             "type": "core",
-            "children": {"front": {"type": "hinge"}, "back": {"type": "linear_actuator"}},
+            "children": {"back": {"type": "hinge"}, "front": {"type": "linear_actuator"}},
         }
     )
     o = np.array([[0.5, 0.5], [-0.2, 0.02]])  # (hinge, LA) per tick

@@ -250,15 +250,16 @@ def _check_paper_conditions(
     terrains: Mapping[str, TerrainConfig],
 ) -> None:
     """An experiment marked as the paper's ``key`` must compare what the paper compared, in
-    its order (terrain kind, linear actuator allowed or not), or the directions would flip."""
+    its order (plain or rough terrain, linear actuator allowed or not), or the directions
+    would flip."""
     from evomorph.analysis.paper import PaperCondition, paper_results
 
     expected = paper_results().experiment(key).conditions
     for label, cond_name, want in zip(("A", "B"), names, expected, strict=True):
         c = conditions[cond_name]
-        got = PaperCondition(
-            terrain=terrains[c.terrain].kind, linear_actuator=c.allows_linear_actuator
-        )
+        # The paper's rough ground is the reference mesh; a procedural field stands in for it.
+        kind = "plain" if terrains[c.terrain].kind == "plain" else "rough"
+        got = PaperCondition(terrain=kind, linear_actuator=c.allows_linear_actuator)
         if got != want:
             raise InputError(
                 f"config key experiments.{name}.paper: the paper's {key} compares "
