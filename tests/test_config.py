@@ -140,7 +140,14 @@ def test_the_shipped_configs_validate() -> None:
     assert len(paper.seeds) == 20 and paper.evolution.population_size == 100
     assert paper.evolution.offspring_size == 50 and paper.evolution.generations == 300
     assert len(paper.experiments) == 3
-    for study in (default, paper):
+    replication = load_study_config(ROOT / "config/replication.yaml")
+    assert len(replication.seeds) == 20
+    assert replication.evolution.population_size == 2 * replication.evolution.offspring_size
+    assert replication.simulation.seconds == 30.0
+    assert replication.terrains["rough"].kind == "reference"
+    assert replication.condition("plain_la_strong").catalogue.linear_actuator.max_force_n == 2.0
+    assert {e.paper for e in replication.experiments.values()} == {"exp1", "exp2", None}
+    for study in (default, paper, replication):
         assert {e.headline for e in study.experiments.values()} == {"rank_sum"}
         assert study.experiments["exp1_linear_actuator"].paper == "exp1"
         assert study.experiments["exp2_environment"].paper == "exp2"
