@@ -1,5 +1,5 @@
-"""Evaluator throughput (SPEC.md §6): 20 fixed robots (10 modules, hinges and linear actuators
-mixed), 30 s each, on plain and on rough terrain.
+"""Evaluator throughput (docs/method.md §4): 20 fixed robots (10 modules, hinges and linear
+actuators mixed), 30 s each, on plain and on rough terrain.
 
     python bench/evaluator.py [--json] [--repeats 5] [--robots 20]
                               [--terrains plain rough procedural]

@@ -1,4 +1,4 @@
-"""Time-step convergence test (SPEC.md §6): mean |fitness| of 20 random robots at a step dt
+"""Time-step convergence test (docs/method.md §4.4): mean |fitness| of 20 random robots at a step dt
 against a 4x finer step, and NaN/blow-up counts.
 
     python bench/timestep.py [--terrain plain|reference|PATH.npz] [--robots 20] [--seed 0] \
@@ -8,8 +8,8 @@ against a 4x finer step, and NaN/blow-up counts.
 For every dt given it simulates the same robots at dt and dt/4 and prints one JSON line; the
 acceptance is |mean|F|(dt) − mean|F|(dt/4)| ≤ 10 % of mean|F|(dt/4) and no invalid robot.
 Also reported: mean final displacement |d| (m), a smoother measure of the same thing.
-Random robots (SPEC.md §6) hardly move; ``--robot-files`` runs the test on robots that do,
-e.g. the best robots of a study's runs.
+Random robots (`evomorph.sim.random_bodies`) hardly move; ``--robot-files`` runs the test on
+robots that do, e.g. the best robots of a study's runs.
 """
 
 from __future__ import annotations

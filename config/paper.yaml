@@ -60,7 +60,7 @@ conditions:
     terrain: rough
     modules: [brick, hinge, linear_actuator]
   # A stronger linear actuator: the reference force (0.17658 N) cannot lift its own rod and
-  # a brick (SPEC.md §3); e.g. 2 N:
+  # a brick (docs/method.md §3.2); e.g. 2 N:
   # plain_la_strong:
   #   terrain: plain
   #   modules: [brick, hinge, linear_actuator]

@@ -1,4 +1,4 @@
-"""Morphological descriptors (SPEC.md §9) on named bodies, computed by hand.
+"""Morphological descriptors (docs/method.md §11) on named bodies, computed by hand.
 
 Notation in the comments: m = modules, (w, h, d) = grid extents along (x, y, z),
 b = bricks with 3 children (+1 if the core has 4), j = hinges with a child,

@@ -1,5 +1,5 @@
 """The evaluator: held outputs, a walking snake, determinism over threads, servo tracking,
-linear actuators (stroke, force override), invalid robots (SPEC.md §3, §4, §6)."""
+linear actuators (stroke, force override), invalid robots (docs/method.md §3, §4, §5)."""
 
 from __future__ import annotations
 

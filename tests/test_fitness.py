@@ -1,4 +1,4 @@
-"""Directed-locomotion fitness (SPEC.md §8) on hand-made trajectories."""
+"""Directed-locomotion fitness (docs/method.md §6) on hand-made trajectories."""
 
 from __future__ import annotations
 

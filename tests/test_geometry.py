@@ -1,4 +1,4 @@
-"""Physical layout at rest (SPEC.md §3 sizes): positions, masses, groups, overlap detection.
+"""Physical layout at rest (docs/method.md §3 sizes): positions, masses, groups, overlap detection.
 
 Sizes (length along F × width along R × height along U, m): core 0.089 × 0.089 × 0.045;
 brick 0.041 × 0.041 × 0.0355; hinge frame 0.022 × 0.03575 × 0.010, servo 0.0245 × 0.02575 ×

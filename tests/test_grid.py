@@ -1,4 +1,4 @@
-"""Grid placement convention (SPEC.md §3): cells, frames, hinge classes, order, mirror.
+"""Grid placement convention (docs/method.md §2): cells, frames, hinge classes, order, mirror.
 
 Core at (0,0,0), F=+y, U=+z, R=F×U=+x. A child in the slot with direction D sits at
 parent cell + D with F'=D, U'=parent's U; orientation 90: U''=F'×U'. Frames below are

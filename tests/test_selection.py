@@ -1,4 +1,4 @@
-"""Selection semantics of the (mu + lambda) EA (SPEC.md §8) and the crossover switch."""
+"""Selection semantics of the (mu + lambda) EA (docs/method.md §10) and the crossover switch."""
 
 from __future__ import annotations
 

@@ -149,7 +149,7 @@ def test_make_terrain(project: Path) -> None:
     rough = load_terrain(project / "results/terrains/rough.npz")
     assert rough.kind == "rough" and rough.seed == 3 and rough.disc_radius_m == 3.3
     assert rough.size_m == pytest.approx(4.0) and rough.spacing_m == pytest.approx(0.125)
-    assert 0.02 < float(rough.heights_m.max()) < 0.3  # hills of centimetres, per SPEC §7
+    assert 0.02 < float(rough.heights_m.max()) < 0.3  # hills of centimetres (docs/method.md §12.3)
     plain = load_terrain(project / "results/terrains/plain.npz")
     assert plain.kind == "plain" and float(np.abs(plain.heights_m).max()) == 0.0
     hills = load_terrain(project / "results/terrains/hills.npz")

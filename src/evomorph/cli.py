@@ -29,7 +29,7 @@ def _draw(args: argparse.Namespace) -> None:
     draw_body_file(args.body, args.out)
 
 
-# --- analysis: aggregate, stats, figures (SPEC.md §10) ---------------------------------------
+# --- analysis: aggregate, stats, figures (docs/method.md §13) ---------------------------------
 
 
 def _catalogue_from_args(args: argparse.Namespace):

@@ -1,4 +1,5 @@
-"""Directed-locomotion fitness (SPEC.md §8; ``follow_line`` of the reference, Lan et al. 2018).
+"""Directed-locomotion fitness (docs/method.md §6; the reference's ``follow_line``, Lan et al.
+2018).
 
 The robot should move along the target direction t = (cos β0, sin β0), β0 measured
 anticlockwise from +x (east); the default β0 = π/3 is 30° east of the robot's initial

@@ -1,4 +1,4 @@
-"""The paper's figures (SPEC.md §10), as PNG and PDF with fixed metadata so that a rerun writes
+"""The paper's figures (docs/method.md §13.3) in PNG and PDF, with fixed metadata so reruns write
 the same bytes: fitness, linear-actuator and descriptor progressions with quartile envelopes,
 descriptor box plots, the best morphologies, the environments, the module set and the EA-parameter
 table.

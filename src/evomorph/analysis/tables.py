@@ -35,7 +35,7 @@ EFFECT_NAMES: dict[str, tuple[str, str]] = {
     "rank_sum": ("δ", r"$\delta$"),
 }
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
-_LATEX_SPECIAL = {
+_LATEX_ESCAPES = {
     "\\": r"\textbackslash{}",
     "&": r"\&",
     "%": r"\%",
@@ -51,7 +51,7 @@ _LATEX_SPECIAL = {
 
 def latex_escape(text: str) -> str:
     """``text`` with LaTeX's special characters escaped."""
-    return "".join(_LATEX_SPECIAL.get(c, c) for c in text)
+    return "".join(_LATEX_ESCAPES.get(c, c) for c in text)
 
 
 def _mantissa_exponent(p: float) -> tuple[str, int | None]:

@@ -1,5 +1,5 @@
 """The eight morphological descriptors of Miras et al. (2018), as in the reference's
-``MeasureBody3D`` (SPEC.md §9), plus module counts and grid extents.
+``MeasureBody3D`` (docs/method.md §11), plus module counts and grid extents.
 
 m = number of modules (core and linear actuators included); w, h, d = extents of the
 bounding box of occupied grid cells along x, y, z (max − min + 1).

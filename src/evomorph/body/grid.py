@@ -6,7 +6,7 @@ A child in the slot with direction D sits at parent cell + D with F' = D and U' 
 parent's U; orientation 90 then turns its up vector about F': U'' = F' × U'.
 A hinge's axis is its R: horizontal → A1 (``hinges_horizontal``), vertical → A2.
 
-Modules are numbered breadth first from the core, slots in growth order (SPEC.md §5);
+Modules are numbered breadth first from the core, slots in growth order (docs/method.md §2);
 actuators are numbered in that order too, and brains index them so.
 """
 

@@ -1,4 +1,4 @@
-"""The module catalogue (SPEC.md §3): geometry, masses and actuator limits, as data.
+"""The module catalogue (docs/method.md §3): geometry, masses and actuator limits, as data.
 
 Units: metres (m), kilograms (kg), radians (rad), seconds (s), newtons (N).
 Box sizes are given as (length along the limb, width, height) in the module's own

@@ -1,4 +1,4 @@
-"""The steady-state (mu + lambda) loop of SPEC.md §8: one condition, one seed, resumable.
+"""The steady-state (mu + lambda) loop of docs/method.md §10: one condition, one seed, resumable.
 
 Generation 0 is mu random individuals (minimal CPPNs + ``initial_mutations`` mutations for
 body and brain). Each later generation makes lambda offspring — two distinct parents by

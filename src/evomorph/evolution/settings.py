@@ -37,7 +37,7 @@ REFERENCE_BUGS: dict[str, str] = {
 
 @dataclass(frozen=True, kw_only=True)
 class EvolutionSettings:
-    """A steady-state (mu + lambda) run of one condition and one seed (SPEC.md §8).
+    """A steady-state (mu + lambda) run of one condition and one seed (docs/method.md §10).
 
     ``modules``: the module types the body CPPN may place (a linear actuator only if listed).
     ``condition`` and ``random_streams``: see `random_state`.

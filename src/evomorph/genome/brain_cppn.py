@@ -1,4 +1,4 @@
-"""The brain CPPN and its decoder (SPEC.md §4–5): genome + body → CPG weights.
+"""The brain CPPN and its decoder (docs/method.md §9): genome + body → CPG weights.
 
 Inputs (1, x1, y1, z1, x2, y2, z2): the reference's substrate coordinates of two actuators
 (`evomorph.brain.weights.substrate`); one output c (tanh initially; MultiNEAT may mutate an

@@ -1,6 +1,6 @@
 """The batch evaluator: many robots on one terrain, 30 s each, with directed-locomotion fitness.
 
-Per robot, everything is prepared once (SPEC.md §4, §6): the body is placed and checked for
+Per robot, everything is prepared once (docs/method.md §4, §5): the body is placed and checked for
 physical overlaps, the MJCF model compiled, the CPG's open-loop outputs for every control
 tick computed with numpy, and an integer schedule of control ticks (8 Hz) and position
 samples (5 Hz) laid out in physics steps. The episode loop then alternates a few array

@@ -1,4 +1,5 @@
-"""MJCF models of robots on a terrain, written directly from the body layout (SPEC.md §3, §6).
+"""MJCF models of robots on a terrain, written directly from the body layout (docs/method.md
+§3, §4).
 
 One MuJoCo body per rigid group of `evomorph.body.geometry.layout` (the core's group carries
 a free joint; every hinge servo and every linear-actuator rod is a child body joined by a
