@@ -13,6 +13,7 @@ Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's s
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -234,8 +235,12 @@ class BestRun:
 
 
 def _finite_fitness(value: object, where: str) -> float:
+    """A fitness as `final_population.json` writes it: a number, or null for an invalid
+    individual (−inf)."""
+    if value is None:
+        return -math.inf
     if not isinstance(value, int | float) or isinstance(value, bool):
-        raise InputError(f"{where}: 'fitness' must be a number, got {value!r}")
+        raise InputError(f"{where}: 'fitness' must be a number or null, got {value!r}")
     return float(value)
 
 
