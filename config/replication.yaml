@@ -14,8 +14,8 @@ threads: 1
 evolution:
   # The paper's mu 100, lambda 50 and 300 generations scaled by the measured cost of an
   # evaluation on 2 cores (docs/results.md § How it was run).
-  population_size: 40
-  offspring_size: 20
+  population_size: 30
+  offspring_size: 15
   generations: 50
   initial_mutations: 10
   random_streams: independent
