@@ -8,8 +8,9 @@ import pytest
 from named_bodies import GRID_COLLISION
 
 from evomorph.body.grid import place
+from evomorph.body.load import load_body
 from evomorph.body.modules import ModuleType
-from evomorph.body.tree import BodyError, BodyNode, load_body, loads_body, parse_body
+from evomorph.body.tree import BodyError, BodyNode, loads_body, parse_body
 from evomorph.errors import InputError
 
 EXAMPLE = (

@@ -18,7 +18,7 @@ from evomorph.errors import InputError
 def _describe(args: argparse.Namespace) -> None:
     from evomorph.body.descriptors import describe
     from evomorph.body.grid import place
-    from evomorph.body.tree import load_body
+    from evomorph.body.load import load_body
 
     print(json.dumps(describe(place(load_body(args.body))).to_dict()))
 

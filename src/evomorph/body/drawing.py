@@ -20,8 +20,9 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from evomorph.body.colors import part_color
 from evomorph.body.geometry import layout
 from evomorph.body.grid import Body, place
+from evomorph.body.load import load_body
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
-from evomorph.body.tree import BodyNode, load_body
+from evomorph.body.tree import BodyNode
 from evomorph.errors import InputError
 from evomorph.files import atomic_output
 

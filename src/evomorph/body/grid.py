@@ -16,7 +16,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from evomorph.body.modules import ACTUATED_TYPES, ModuleType
-from evomorph.body.tree import BodyError, BodyNode, _child_path
+from evomorph.body.tree import BodyError, BodyNode, child_path
 
 Vec = tuple[int, int, int]
 
@@ -146,7 +146,7 @@ def place(tree: BodyNode) -> Body:
                     child,
                     index,
                     child_slot,
-                    _child_path(path, child_slot),
+                    child_path(path, child_slot),
                     add(cell, direction),
                     child_forward,
                     child_up,

@@ -14,12 +14,11 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from evomorph.body.modules import MAX_MODULES, ORIENTATIONS, SLOTS, ModuleType
 from evomorph.errors import InputError
-from evomorph.files import parse_json, read_text
+from evomorph.files import parse_json
 
 
 class BodyError(InputError):
@@ -62,7 +61,8 @@ class BodyNode:
         return json.dumps(self.to_dict(), indent=indent)
 
 
-def _child_path(path: str, slot: str) -> str:
+def child_path(path: str, slot: str) -> str:
+    """The path of the module in ``slot`` of the module at ``path`` (error messages)."""
     return f"{path}.children.{slot}" if path else f"children.{slot}"
 
 
@@ -101,10 +101,10 @@ def _parse_node(data: Any, path: str, *, is_root: bool) -> BodyNode:
     for slot, child in children.items():
         if slot not in slots:
             raise BodyError(
-                f"{_child_path(path, slot)}: a {module_type.value} has no slot {slot!r}; "
+                f"{child_path(path, slot)}: a {module_type.value} has no slot {slot!r}; "
                 f"allowed: {', '.join(slots)}"
             )
-        parsed[slot] = _parse_node(child, _child_path(path, slot), is_root=False)
+        parsed[slot] = _parse_node(child, child_path(path, slot), is_root=False)
     return BodyNode(type=module_type, orientation=int(orientation), children=parsed)
 
 
@@ -123,17 +123,3 @@ def parse_body(data: Any) -> BodyNode:
 def loads_body(text: str) -> BodyNode:
     """A body tree from JSON text."""
     return parse_body(parse_json(text, error=BodyError))
-
-
-def load_body(path: str | Path) -> BodyNode:
-    """A body tree from a JSON file, checked on the grid too; errors name the file."""
-    from evomorph.body.grid import place  # grid builds on this module
-
-    path = Path(path)
-    text = read_text(path, error=BodyError)
-    try:
-        tree = loads_body(text)
-        place(tree)  # two modules in one grid cell
-    except BodyError as exc:
-        raise BodyError(f"{path}: {exc}") from None
-    return tree
