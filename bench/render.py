@@ -17,9 +17,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from evomorph.sim import render
 from evomorph.sim.evaluator import SimulationSettings, evaluate_robot
 from evomorph.sim.terrain import terrain_from_argument
+from evomorph.viz.frames import View, parse_size
+from evomorph.viz.ranking import load_ranked_robots
+from evomorph.viz.video import render_video
 
 
 def main() -> None:
@@ -31,9 +33,9 @@ def main() -> None:
     parser.add_argument("--size", default="640x480")
     parser.add_argument("--out-dir", default=None, help="keep the videos here (default: temp)")
     args = parser.parse_args()
-    robot = render.load_ranked_robots([args.robot])[0].robot
-    width, height = render.parse_size(args.size)
-    view = render.View(width=width, height=height, fps=args.fps)
+    robot = load_ranked_robots([args.robot])[0].robot
+    width, height = parse_size(args.size)
+    view = View(width=width, height=height, fps=args.fps)
     settings = SimulationSettings(seconds=args.seconds)
     with tempfile.TemporaryDirectory() as tmp:
         out_dir = Path(args.out_dir or tmp)
@@ -43,7 +45,7 @@ def main() -> None:
             evaluate_robot(robot, terrain, settings)
             sim_s = time.perf_counter() - start
             name = Path(spec).stem
-            result = render.render_video(
+            result = render_video(
                 robot, terrain, out_dir / f"{name}.mp4", settings=settings, view=view
             )
             print(

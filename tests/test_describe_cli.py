@@ -12,9 +12,9 @@ from matplotlib.figure import Figure
 from named_bodies import GRID_COLLISION, SPIDER
 
 from evomorph.body.colors import PART_COLORS
-from evomorph.body.drawing import draw_bodies, draw_body
 from evomorph.body.tree import parse_body
 from evomorph.errors import InputError
+from evomorph.viz.drawing import draw_bodies, draw_body
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -161,7 +161,7 @@ def test_draw_rejects_bad_body_and_bad_suffix(tmp_path):
     assert "children.up" in result.stderr
     assert not (tmp_path / "bad.png").exists()
 
-    from evomorph.body.drawing import draw_body_file
+    from evomorph.viz.drawing import draw_body_file
 
     good = _write(tmp_path, "spider.json", SPIDER)
     with pytest.raises(InputError, match=r"\.gif"):
@@ -171,7 +171,7 @@ def test_draw_rejects_bad_body_and_bad_suffix(tmp_path):
 
 
 def test_draw_pdf_is_reproducible(tmp_path):
-    from evomorph.body.drawing import draw_body_file
+    from evomorph.viz.drawing import draw_body_file
 
     good = _write(tmp_path, "spider.json", SPIDER)
     draw_body_file(good, tmp_path / "a.pdf")

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from evomorph.cli import main
-from evomorph.sim import gl
 from evomorph.sim.evaluator import SimulationSettings, evaluate_robot
 from evomorph.sim.terrain import plain_terrain, rough_terrain
+from evomorph.viz import gl
 
 DATA = Path(__file__).parent / "data"
 WALKER = DATA / "render_walker.json"
@@ -25,7 +25,7 @@ needs_gl = pytest.mark.skipif(
 
 
 def _robot():
-    from evomorph.sim.render import load_ranked_robots
+    from evomorph.viz.ranking import load_ranked_robots
 
     return load_ranked_robots([WALKER])[0].robot
 
@@ -34,7 +34,8 @@ def _robot():
 def test_one_second_clip(tmp_path: Path) -> None:
     iio = pytest.importorskip("imageio.v3", reason="the render extra (imageio) is not installed")
     pytest.importorskip("imageio_ffmpeg", reason="the render extra (imageio-ffmpeg) is missing")
-    from evomorph.sim.render import View, render_video
+    from evomorph.viz.frames import View
+    from evomorph.viz.video import render_video
 
     out = tmp_path / "clip.mp4"
     settings = SimulationSettings(seconds=1.0)
@@ -63,7 +64,8 @@ def test_one_second_clip(tmp_path: Path) -> None:
 def test_rendered_robot_is_the_simulated_robot(tmp_path: Path, terrain: str) -> None:
     """The core position in the last frame's data is the evaluator's end position."""
     pytest.importorskip("imageio_ffmpeg", reason="the render extra (imageio-ffmpeg) is missing")
-    from evomorph.sim.render import View, render_video
+    from evomorph.viz.frames import View
+    from evomorph.viz.video import render_video
 
     ground = plain_terrain() if terrain == "plain" else rough_terrain(size_m=4.0, seed=1)
     settings = SimulationSettings(seconds=2.0)
@@ -140,7 +142,7 @@ def test_view_without_display_exits_2(monkeypatch, capsys) -> None:
 @needs_gl
 def test_module_figure_uses_the_renderer_and_falls_back_to_matplotlib(tmp_path: Path) -> None:
     iio = pytest.importorskip("imageio.v3", reason="the render extra (imageio) is not installed")
-    from evomorph.analysis.figures import plot_modules
+    from evomorph.viz.figures import plot_modules
 
     rendered, drawn = tmp_path / "rendered.png", tmp_path / "drawn.png"
     plot_modules([rendered], renderer="mujoco")
@@ -156,8 +158,8 @@ def test_module_figure_uses_the_renderer_and_falls_back_to_matplotlib(tmp_path: 
 
 
 def test_unknown_renderer_is_an_input_error(tmp_path: Path) -> None:
-    from evomorph.analysis.figures import plot_modules
     from evomorph.errors import InputError
+    from evomorph.viz.figures import plot_modules
 
     with pytest.raises(InputError, match="renderer must be auto, mujoco or matplotlib"):
         plot_modules([tmp_path / "x.png"], renderer="povray")
@@ -165,7 +167,7 @@ def test_unknown_renderer_is_an_input_error(tmp_path: Path) -> None:
 
 def test_frame_label_names_the_robot_and_its_recorded_fitness() -> None:
     from evomorph.cli import _robot_label
-    from evomorph.sim.render import RankedRobot
+    from evomorph.viz.ranking import RankedRobot
 
     def label(source: str, fitness: float) -> str:
         return _robot_label(RankedRobot(robot=None, fitness=fitness, source=source))

@@ -21,7 +21,6 @@ from evomorph.cli import main
 from evomorph.config import load_study_config, study_config_from_dict
 from evomorph.errors import InputError
 from evomorph.evolution.simulated import terrain_identity
-from evomorph.sim import gl
 from evomorph.sim.collada import height_grid_from_collada
 from evomorph.sim.mjcf import CLEARANCE_M, FLAT_MARGIN_M, FLOOR_GAP_M, build_model
 from evomorph.sim.terrain import (
@@ -37,6 +36,7 @@ from evomorph.sim.terrain import (
     terrain_from_argument,
     terrain_statistics,
 )
+from evomorph.viz import gl
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = range(8)
@@ -540,8 +540,7 @@ def test_save_load_round_trip(tmp_path):
     t = rough_terrain(seed=11, size_m=3.0, roughness=0.7, disc_radius_m=1.0)
     out = tmp_path / "sub" / "hills.npz"
     stats = save_terrain(t, out)
-    assert out.is_file() and (tmp_path / "sub" / "hills.png").is_file()
-    assert sorted(p.name for p in out.parent.iterdir()) == ["hills.npz", "hills.png"]  # no temps
+    assert sorted(p.name for p in out.parent.iterdir()) == ["hills.npz"]  # no temps
     back = load_terrain(out)
     assert np.array_equal(back.heights_m, t.heights_m)
     assert (back.kind, back.spacing_m, back.size_m, back.roughness, back.seed) == (
@@ -567,8 +566,6 @@ def test_reference_round_trip_keeps_its_origin(tmp_path):
     assert back.kind == "reference" and back.origin_m == (-3.875, -3.875)
     assert np.array_equal(back.heights_m, reference_terrain().heights_m)
     assert terrain_identity(back) == terrain_identity(reference_terrain())
-    png = out.with_suffix(".png")
-    assert png.read_bytes().startswith(b"\x89PNG")
 
 
 def test_terrain_identity_names_kind_origin_and_heights():
@@ -687,7 +684,7 @@ def test_config_terrain_kinds_and_the_disc_radius() -> None:
 
 @pytest.mark.skipif(not gl.gl_available(), reason=f"no headless GL: {gl.unavailable_reason()}")
 def test_render_terrain_still_of_the_reference(tmp_path) -> None:
-    from evomorph.sim.render import render_terrain_still
+    from evomorph.viz.stills import render_terrain_still
 
     out = tmp_path / "reference.png"
     image = render_terrain_still(reference_terrain(), out, width=320, height=240)

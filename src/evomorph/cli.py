@@ -24,7 +24,7 @@ def _describe(args: argparse.Namespace) -> None:
 
 
 def _draw(args: argparse.Namespace) -> None:
-    from evomorph.body.drawing import draw_body_file
+    from evomorph.viz.drawing import draw_body_file
 
     draw_body_file(args.body, args.out)
 
@@ -172,7 +172,8 @@ def _figures_descriptors(args: argparse.Namespace) -> None:
 
 
 def _figures_best(args: argparse.Namespace) -> None:
-    from evomorph.analysis.figures import load_best, plot_best_bodies
+    from evomorph.analysis.figures import load_best
+    from evomorph.viz.figures import plot_best_bodies
 
     best = []
     for seed, path in args.best:
@@ -187,7 +188,7 @@ def _figures_best(args: argparse.Namespace) -> None:
 
 
 def _figures_environments(args: argparse.Namespace) -> None:
-    from evomorph.analysis.figures import plot_environments
+    from evomorph.viz.figures import plot_environments
 
     plot_environments(
         [(name, path) for name, path in args.terrain], args.out, renderer=args.renderer
@@ -195,7 +196,7 @@ def _figures_environments(args: argparse.Namespace) -> None:
 
 
 def _figures_modules(args: argparse.Namespace) -> None:
-    from evomorph.analysis.figures import plot_modules
+    from evomorph.viz.figures import plot_modules
 
     plot_modules(args.out, catalogue=_catalogue_from_args(args), renderer=args.renderer)
 
@@ -401,6 +402,7 @@ def _terrain(args: argparse.Namespace) -> None:
         rough_terrain,
         save_terrain,
     )
+    from evomorph.viz.hillshade import png_path, save_terrain_map
 
     given = [
         option
@@ -443,7 +445,9 @@ def _terrain(args: argparse.Namespace) -> None:
         terrain = rough_terrain(
             seed=args.seed, **{k: v for k, v in optional.items() if v is not None}
         )
-    print(json.dumps(save_terrain(terrain, args.out)))
+    stats = save_terrain(terrain, args.out)
+    save_terrain_map(terrain, png_path(args.out))
+    print(json.dumps(stats))
 
 
 # --- render and view (MuJoCo's renderer, headless; docs/rendering.md) -------------------------
@@ -494,7 +498,7 @@ def _robot_label(ranked) -> str:
 def _render(args: argparse.Namespace) -> None:
     from pathlib import Path
 
-    from evomorph.sim import gl
+    from evomorph.viz import gl
 
     if args.check_gl:
         print(gl.require_backend())
@@ -506,11 +510,14 @@ def _render(args: argparse.Namespace) -> None:
     if suffix not in (".mp4", ".png"):
         raise InputError(f"{out}: the output must be .mp4 (video) or .png (still, contact sheet)")
     gl.require_backend()  # fail at once, before any simulation, if nothing can render
-    from evomorph.sim import render
+    from evomorph.viz.frames import View, parse_size
+    from evomorph.viz.ranking import load_ranked_robots, rank
+    from evomorph.viz.stills import render_still
+    from evomorph.viz.video import render_contact_sheet, render_video
 
-    width, height = render.parse_size(args.size)
+    width, height = parse_size(args.size)
     terrain, settings = _simulation_inputs(args)
-    ranked = render.rank(render.load_ranked_robots(sources))
+    ranked = rank(load_ranked_robots(sources))
     if args.sheet is not None:
         if suffix != ".png":
             raise InputError("--sheet writes a PNG: give OUT.png")
@@ -518,8 +525,8 @@ def _render(args: argparse.Namespace) -> None:
         if not 1 <= top <= len(ranked):
             raise InputError(f"--top must be 1 … {len(ranked)} (the robots given), got {top}")
         chosen = ranked[:top]
-        view = render.View(width=width, height=height, fps=args.fps)
-        path, results = render.render_contact_sheet(
+        view = View(width=width, height=height, fps=args.fps)
+        path, results = render_contact_sheet(
             [(r.robot, _robot_label(r)) for r in chosen],
             terrain,
             out,
@@ -537,28 +544,29 @@ def _render(args: argparse.Namespace) -> None:
     if not 1 <= args.rank <= len(ranked):
         raise InputError(f"--rank must be 1 … {len(ranked)} (the robots given), got {args.rank}")
     chosen = ranked[args.rank - 1]
-    view = render.View(width=width, height=height, fps=args.fps)
+    view = View(width=width, height=height, fps=args.fps)
     if suffix == ".mp4":
-        result = render.render_video(chosen.robot, terrain, out, settings=settings, view=view)
+        result = render_video(chosen.robot, terrain, out, settings=settings, view=view)
         print(json.dumps({"robot": chosen.source, **result.to_dict()}))
         if not result.evaluation.valid:
             print(f"evomorph render: warning: {result.evaluation.reason}", file=sys.stderr)
     else:
-        path = render.render_still(
+        path = render_still(
             chosen.robot, terrain, out, settings=settings, view=view, label=_robot_label(chosen)
         )
         print(json.dumps({"robot": chosen.source, "out": str(path)}))
 
 
 def _view(args: argparse.Namespace) -> None:
-    from evomorph.sim import render
+    from evomorph.viz.ranking import load_ranked_robots
+    from evomorph.viz.viewer import display_problem, view_robot
 
-    problem = render.display_problem()
+    problem = display_problem()
     if problem is not None:
         raise InputError(problem)
     terrain, settings = _simulation_inputs(args)
-    ranked = render.load_ranked_robots([args.robot])
-    result = render.view_robot(ranked[0].robot, terrain, settings=settings)
+    ranked = load_ranked_robots([args.robot])
+    result = view_robot(ranked[0].robot, terrain, settings=settings)
     if result is not None:
         print(json.dumps({"robot": args.robot, **result.to_dict()}))
 

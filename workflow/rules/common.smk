@@ -255,7 +255,7 @@ def _videos_requested():
 
 def exit_unless_gl_available():
     """Stop the workflow with one line when no headless GL backend can render."""
-    from evomorph.sim.gl import unavailable_reason
+    from evomorph.viz.gl import unavailable_reason
 
     why = unavailable_reason()
     if why:

@@ -1,2 +1,3 @@
-"""Analysis of finished runs: aggregate records, Wilcoxon statistics, tables and figures
-(docs/method.md §13). Reads the evolution records (parquet, JSON); never the Snakemake object."""
+"""Analysis of finished runs: aggregate records, Wilcoxon statistics, tables and statistical
+figures (docs/method.md §13). Reads the evolution records (parquet, JSON); never the Snakemake
+object, never the simulator. Pictures of robots and terrains are `evomorph.viz`."""

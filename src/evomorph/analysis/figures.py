@@ -1,7 +1,7 @@
-"""The paper's figures (docs/method.md §13.3) in PNG and PDF, with fixed metadata so reruns write
-the same bytes: fitness, linear-actuator and descriptor progressions with quartile envelopes,
-descriptor box plots, the best morphologies, the environments, the module set and the EA-parameter
-table.
+"""The statistical figures of the records (docs/method.md §13.3) in PNG and PDF, with fixed
+metadata so reruns write the same bytes: fitness, linear-actuator and descriptor progressions with
+quartile envelopes, descriptor box plots and the EA-parameter table. Figures that picture robots
+or terrains (the best morphologies, the environments, the module set) are `evomorph.viz.figures`.
 
 Progressions are drawn as the reference's ``experiments/EC_students/plots.R`` draws them: per
 generation the median over runs of each run's population mean (lines 265, 324), shaded between the
@@ -14,33 +14,30 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import seaborn as sns
-from matplotlib.cm import ScalarMappable
-from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
 
+from evomorph.analysis.io import FIGURE_FORMATS, save_figure
 from evomorph.analysis.paper import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
-from evomorph.body.drawing import FIGURE_FORMATS, draw_bodies, draw_body, save_figure
-from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
 
 DPI = 200
 
 
-def _style():
-    return sns.axes_style("whitegrid")
-
-
-def _context():
-    return sns.plotting_context("paper")
+@contextmanager
+def figure_style() -> Iterator[None]:
+    """seaborn's "whitegrid" style in its "paper" context, while a figure is drawn."""
+    with sns.axes_style("whitegrid"), sns.plotting_context("paper"):
+        yield
 
 
 def check_outputs(paths: Sequence[str | Path]) -> list[Path]:
@@ -130,7 +127,7 @@ def plot_progression(
     _check_conditions(progression, conditions, "progression")
     palette = palette or condition_palette(conditions)
     env = progression_envelope(progression[progression["condition"].isin(conditions)], measure)
-    with _style(), _context():
+    with figure_style():
         fig = Figure(figsize=(4.2, 3.0))
         ax = fig.add_subplot()
         _draw_envelopes(ax, env, conditions, palette)
@@ -164,7 +161,7 @@ def plot_descriptor_progression(
     palette = palette or condition_palette(conditions)
     data = progression[progression["condition"].isin(conditions)]
     last = int(data["generation"].max())
-    with _style(), _context():
+    with figure_style():
         fig = Figure(figsize=(10.0, 8.0))
         axes = fig.subplots(3, 3, sharex=True)
         for ax, name in zip(axes.flat, PROGRESSION_PANELS, strict=True):
@@ -197,7 +194,7 @@ def plot_descriptor_boxes(
     palette = palette or condition_palette(conditions)
     data = runs[runs["condition"].isin(conditions)].copy()
     data["condition"] = pd.Categorical(data["condition"].astype(str), categories=list(conditions))
-    with _style(), _context():
+    with figure_style():
         fig = Figure(figsize=(10.0, 4.8))
         axes = fig.subplots(2, 4)
         for ax, name in zip(axes.flat, DESCRIPTOR_NAMES, strict=True):
@@ -279,158 +276,6 @@ def load_best(path: str | Path, seed: int) -> BestRun:
     except InputError as exc:
         raise InputError(f"{where}: body: {exc}") from None
     return BestRun(seed=seed, fitness=fitness, body=body)
-
-
-def plot_best_bodies(
-    best: Sequence[BestRun],
-    out: Sequence[str | Path],
-    *,
-    count: int,
-    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
-    ncols: int = 5,
-) -> list[Path]:
-    """The ``count`` fittest of the runs' best individuals (ties: lower seed first), drawn at
-    true size on one scale, each titled with its seed and fitness."""
-    paths = check_outputs(out)
-    if not best:
-        raise InputError("no best individuals to draw")
-    if count < 1:
-        raise InputError(f"count must be >= 1, got {count}")
-    ranked = sorted(best, key=lambda b: (-b.fitness if np.isfinite(b.fitness) else np.inf, b.seed))
-    chosen = ranked[:count]
-    titles = [f"seed {b.seed}: f = {b.fitness:.3g}" for b in chosen]
-    for path in paths:
-        draw_bodies([b.body for b in chosen], titles, path, ncols=ncols, catalogue=catalogue)
-    return paths
-
-
-def _shaded_heights(heights_cm: np.ndarray, vmin: float, vmax: float):
-    """RGB of heights coloured by value (cm) and lightly hill-shaded."""
-    cmap = sns.color_palette("crest_r", as_cmap=True)
-    norm = Normalize(vmin=vmin, vmax=vmax)
-    if heights_cm.size < 4 or np.ptp(heights_cm) == 0:
-        return cmap(norm(heights_cm))[..., :3], cmap, norm
-    light = LightSource(azdeg=315, altdeg=45)
-    rgb = light.shade(heights_cm, cmap=cmap, norm=norm, blend_mode="soft", vert_exag=0.5)
-    return rgb, cmap, norm
-
-
-def use_renderer(renderer: str) -> bool:
-    """Whether a figure is drawn with MuJoCo's renderer: ``renderer`` is "mujoco" (required),
-    "matplotlib" (never) or "auto" (when a headless GL backend works here)."""
-    from evomorph.sim.gl import gl_available, require_backend
-
-    if renderer == "matplotlib":
-        return False
-    if renderer == "mujoco":
-        require_backend()
-        return True
-    if renderer == "auto":
-        return gl_available()
-    raise InputError(f"renderer must be auto, mujoco or matplotlib, got {renderer!r}")
-
-
-def plot_environments(
-    terrains: Sequence[tuple[str, str | Path]],
-    out: Sequence[str | Path],
-    *,
-    renderer: str = "auto",
-) -> list[Path]:
-    """Each terrain as a map (x, y in m) coloured by height (cm) and hill-shaded, side by
-    side on one colour scale; a plain terrain is drawn at the size of the largest field.
-    With MuJoCo's renderer (see `use_renderer`) an oblique view of each terrain as simulated,
-    a core at the start and the target line, is added below its map."""
-    from evomorph.sim.terrain import load_terrain
-
-    paths = check_outputs(out)
-    rendered = use_renderer(renderer)
-    if not terrains:
-        raise InputError("no terrains to draw")
-    loaded = [(name, load_terrain(path)) for name, path in terrains]
-    grids = [np.asarray(t.heights_m, dtype=float) * 100 for _, t in loaded]
-    vmin = min(0.0, *(float(g.min()) for g in grids))
-    vmax = max(1.0, *(float(g.max()) for g in grids))
-    largest = max(
-        [float(t.spacing_m) * (np.asarray(t.heights_m).shape[1] - 1) for _, t in loaded] + [0.0]
-    )
-    with _style(), _context():
-        rows = 2 if rendered else 1
-        fig = Figure(figsize=(3.4 * len(loaded) + 0.8, 3.6 * rows))
-        grid = np.atleast_2d(fig.subplots(rows, len(loaded), squeeze=False))
-        axes = grid[0]
-        if rendered:
-            from evomorph.sim.render import render_terrain_still
-
-            for ax, (name, terrain) in zip(grid[1], loaded, strict=True):
-                ax.imshow(render_terrain_still(terrain, width=640, height=480))
-                ax.set_axis_off()
-                ax.set_title(f"{name}: as simulated (MuJoCo)", fontsize=8)
-        for ax, (name, terrain), heights in zip(axes, loaded, grids, strict=True):
-            ny, nx = heights.shape
-            if heights.size <= 1:
-                half = (largest or 10.0) / 2
-                extent = (-half, half, -half, half)
-            else:
-                step = float(terrain.spacing_m)
-                x0, y0 = terrain.origin_x_m, terrain.origin_y_m
-                extent = (x0, x0 + (nx - 1) * step, y0, y0 + (ny - 1) * step)
-            rgb, cmap, norm = _shaded_heights(heights, vmin, vmax)
-            ax.imshow(rgb, origin="lower", extent=extent, interpolation="nearest")
-            ax.grid(False)
-            low, high = float(heights.min()), float(heights.max())
-            ax.set_title(f"{name} ({terrain.kind})\nheights {low:.1f} … {high:.1f} cm", fontsize=8)
-            ax.set_xlabel("x (m)")
-            ax.plot([0], [0], marker="^", color="k", markersize=5)
-        axes[0].set_ylabel("y (m)")
-        fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=list(axes), label="height (cm)")
-    return save_figures(fig, paths)
-
-
-#: The module set, each drawn attached to a core's front face for scale.
-MODULE_PANELS: tuple[tuple[str, dict], ...] = (
-    ("C: core", {"type": "core"}),
-    ("B: brick", {"type": "core", "children": {"front": {"type": "brick"}}}),
-    ("A1: hinge (0°)", {"type": "core", "children": {"front": {"type": "hinge"}}}),
-    (
-        "A2: hinge (90°)",
-        {"type": "core", "children": {"front": {"type": "hinge", "orientation": 90}}},
-    ),
-    ("LA: linear actuator", {"type": "core", "children": {"front": {"type": "linear_actuator"}}}),
-)
-
-
-def plot_modules(
-    out: Sequence[str | Path],
-    *,
-    catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
-    include_linear_actuator: bool = True,
-    renderer: str = "auto",
-) -> list[Path]:
-    """The module set (C, B, A1, A2, LA), each on a core's front face, on one scale: rendered
-    by MuJoCo from the simulated models, or drawn with matplotlib (see `use_renderer`)."""
-    paths = check_outputs(out)
-    rendered = use_renderer(renderer)
-    panels = [
-        (t, parse_body(b))
-        for t, b in MODULE_PANELS
-        if include_linear_actuator or ModuleType.LINEAR_ACTUATOR.value not in json.dumps(b)
-    ]
-    fig = Figure(figsize=(2.2 * len(panels), 2.4))
-    if rendered:
-        from evomorph.sim.render import render_module_set
-
-        images = render_module_set([body for _, body in panels], catalogue=catalogue)
-        for i, ((title, _), image) in enumerate(zip(panels, images, strict=True)):
-            ax = fig.add_subplot(1, len(panels), i + 1)
-            ax.imshow(image)
-            ax.set_axis_off()
-            ax.set_title(title, fontsize=8, pad=2)
-    for i, (title, body) in enumerate(panels if not rendered else ()):
-        ax = fig.add_subplot(1, len(panels), i + 1, projection="3d")
-        draw_body(ax, body, catalogue, span_m=(0.1, 0.2, 0.06), azim=50.0)
-        ax.set_title(title, fontsize=8, pad=0)
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0.02)
-    return save_figures(fig, paths)
 
 
 def plot_parameter_table(rows: Sequence[tuple[str, str]], out: Sequence[str | Path]) -> list[Path]:

@@ -1,1 +1,1 @@
-"""Robot bodies: module catalogue, body trees on the grid, JSON, descriptors, drawings."""
+"""Robot bodies: module catalogue, body trees on the grid, JSON files, geometry, descriptors."""

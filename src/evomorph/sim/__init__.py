@@ -1,1 +1,1 @@
-"""Simulation: MJCF builder, terrains, the batch evaluator, rendering."""
+"""Simulation: MJCF builder, terrains, the batch evaluator and its episode loop."""

@@ -490,71 +490,10 @@ def terrain_statistics(terrain: Terrain) -> dict[str, Any]:
     }
 
 
-def _hillshade_png(terrain: Terrain, handle: Any) -> None:
-    """Write a hill-shaded map of the terrain (heights in cm as colour) to a binary handle."""
-    from matplotlib import colors
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.figure import Figure
-
-    h_cm = terrain.heights_m * 100
-    span = max(float(np.abs(h_cm).max()), 1.0)
-    norm = colors.TwoSlopeNorm(vmin=-span, vcenter=0.0, vmax=span)
-    cmap = "BrBG_r"
-    fig = Figure(figsize=(6, 5), dpi=120)
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    if min(terrain.shape) >= 2:
-        light = colors.LightSource(azdeg=315, altdeg=45)
-        rgb = light.shade(
-            h_cm,
-            cmap=_colormap(cmap),
-            norm=norm,
-            vert_exag=3.0,  # heights and grid step both in cm
-            dx=terrain.spacing_m * 100,
-            dy=terrain.spacing_m * 100,
-            blend_mode="overlay",
-        )
-        width, depth = terrain.extent_m
-        x0, y0 = terrain.origin_x_m, terrain.origin_y_m
-        half = terrain.spacing_m / 2  # each pixel is centred on its vertex
-        extent = (x0 - half, x0 + width + half, y0 - half, y0 + depth + half)
-        ax.imshow(rgb, origin="lower", extent=extent)
-    else:
-        ax.imshow(_colormap(cmap)(norm(h_cm)), origin="lower", extent=(-5, 5, -5, 5))
-    ax.set_xlabel("x (m, east)")
-    ax.set_ylabel("y (m, north)")
-    title = f"{terrain.kind} terrain"
-    if terrain.kind == "rough":
-        title += f", roughness {terrain.roughness:g}, seed {terrain.seed}"
-    elif terrain.kind == "reference":
-        title += " (the study's hills mesh)"
-    if terrain.disc_radius_m is not None:
-        from matplotlib.patches import Circle
-
-        disc = Circle((0, 0), terrain.disc_radius_m, fill=False, linestyle=":", color="0.3")
-        ax.add_patch(disc)
-    ax.plot([0], [0], marker="^", color="k", markersize=5)
-    ax.set_title(title)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="height (cm)")
-    fig.savefig(handle, format="png")
-
-
-def _colormap(name: str) -> Any:
-    from matplotlib import colormaps
-
-    return colormaps[name]
-
-
-def png_path(path: str | os.PathLike[str]) -> Path:
-    """The hill-shade PNG written next to a terrain file (OUT.npz → OUT.png)."""
-    return Path(path).with_suffix(".png")
-
-
 def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Write ``path`` (.npz: heights, spacing, metadata and statistics) and its PNG hill-shade.
-
-    Both files are written atomically (temporary file, then rename). Returns the statistics.
+    """Write ``path`` (.npz: heights, spacing, metadata and statistics), atomically (temporary
+    file, then rename). Returns the statistics. (``evomorph terrain`` writes the hill-shaded map
+    beside it: `evomorph.viz.hillshade.save_terrain_map`.)
     """
     out = Path(path)
     if out.suffix != ".npz":
@@ -568,8 +507,6 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, An
     }
     with atomic_output(out, make_parents=True) as handle:
         np.savez_compressed(handle, **arrays)
-    with atomic_output(png_path(out), make_parents=True) as handle:
-        _hillshade_png(terrain, handle)
     return stats
 
 

@@ -2,8 +2,8 @@
 
 Every box of `evomorph.body.geometry.layout` is drawn as a shaded 3D box coloured by module
 type: core yellow, brick red, hinge green (servo darker), linear actuator cyan (rod darker).
-Files are written atomically (temp file, then ``os.replace``) with fixed metadata, so that a
-rerun writes the same bytes.
+Files are written with `evomorph.analysis.io.save_figure` (atomically, with fixed metadata, so
+that a rerun writes the same bytes).
 """
 
 from __future__ import annotations
@@ -12,25 +12,17 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from evomorph.analysis.io import save_figure
 from evomorph.body.colors import part_color
 from evomorph.body.geometry import layout
 from evomorph.body.grid import Body, place
 from evomorph.body.load import load_body
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode
-from evomorph.errors import InputError
-from evomorph.files import atomic_output
-
-#: Output formats by file suffix, with metadata that keeps reruns byte-identical.
-FIGURE_FORMATS: dict[str, tuple[str, dict[str, None]]] = {
-    ".png": ("png", {"Software": None}),
-    ".pdf": ("pdf", {"CreationDate": None}),
-}
 
 # The six faces of a box as indices into its eight corners (corner bit k = +half along axis k).
 _FACES = ((0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5))
@@ -111,20 +103,6 @@ def draw_body(
         ax.tick_params(labelsize=5)
     else:
         ax.set_axis_off()
-
-
-def save_figure(fig: Figure, out_path: str | Path, *, dpi: int) -> Path:
-    """Save ``fig`` as PNG or PDF (by suffix) atomically, with metadata fixed so that a rerun
-    writes the same bytes."""
-    out = Path(out_path)
-    fmt = FIGURE_FORMATS.get(out.suffix.lower())
-    if fmt is None:
-        raise InputError(f"{out}: unsupported figure format {out.suffix!r}; use .png or .pdf")
-    fmt_name, metadata = fmt
-    FigureCanvasAgg(fig)
-    with atomic_output(out) as handle:
-        fig.savefig(handle, format=fmt_name, dpi=dpi, metadata=metadata)
-    return out
 
 
 def draw_body_file(
