@@ -1,12 +1,15 @@
-# The software environment of every rule (`snakemake --sw-deployment-method conda`).
-# Without --sw-deployment-method conda the rules use the current environment, in which
-# evomorph must be installed (`pip install -e .`).
+# The software environment of every rule (`snakemake --sw-deployment-method conda`): the Python
+# and the package versions of requirements.lock, which the README's timings and the docs'
+# figures were measured with. Without --sw-deployment-method conda the rules use the current
+# environment, in which evomorph must be installed (the README's Quickstart).
 channels:
   - conda-forge
   - nodefaults
 dependencies:
-  - python=3.11
+  - python=3.11.7
   - pip
   - pip:
-      # the evomorph package from this repository (path relative to this file)
+      # every package at its locked version (paths relative to this file)
+      - -c ../../requirements.lock
+      # the evomorph package from this repository
       - -e ../..
