@@ -36,5 +36,4 @@ include: "workflow/rules/render.smk"
 rule all:
     default_target: True
     input:
-        all_outputs(),
-        built_videos(),
+        default_outputs(),

@@ -55,8 +55,11 @@ def history(
     ]
 
 
-def write_run(run_dir: Path, seed: int, *, body: dict | None = None, **kwargs) -> Path:
-    """A run folder with history.parquet and best.json; returns the history path."""
+def write_run(
+    run_dir: Path, seed: int, *, body: dict | None = None, software: dict | None = None, **kwargs
+) -> Path:
+    """A run folder with history.parquet, final_population.json (with ``software``, if given)
+    and best.json; returns the history path."""
     run_dir.mkdir(parents=True, exist_ok=True)
     frame = history(seed, **kwargs)
     path = run_dir / "history.parquet"
@@ -79,5 +82,7 @@ def write_run(run_dir: Path, seed: int, *, body: dict | None = None, **kwargs) -
         for r in last.itertuples()
     ]
     final = {"generation": int(frame["generation"].max()), "individuals": individuals}
+    if software is not None:
+        final["software"] = software
     (run_dir / "final_population.json").write_text(json.dumps(final))
     return path

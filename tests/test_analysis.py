@@ -4,26 +4,23 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from synthetic_runs import SPIDER, history, write_run
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synthetic_runs import SPIDER, history, write_run  # noqa: E402
-
-from evomorph.analysis.aggregate import RunSource, aggregate_runs  # noqa: E402
-from evomorph.analysis.figures import (  # noqa: E402
+from evomorph.analysis.aggregate import RunSource, aggregate_runs
+from evomorph.analysis.figures import (
     load_best,
     plot_descriptor_boxes,
     plot_descriptor_progression,
     plot_progression,
     progression_envelope,
 )
-from evomorph.analysis.stats import compare_conditions  # noqa: E402
-from evomorph.analysis.tables import (  # noqa: E402
+from evomorph.analysis.stats import compare_conditions
+from evomorph.analysis.tables import (
     TableSpec,
     format_p_latex,
     format_p_markdown,
@@ -31,8 +28,8 @@ from evomorph.analysis.tables import (  # noqa: E402
     to_latex,
     to_markdown,
 )
-from evomorph.cli import main  # noqa: E402
-from evomorph.errors import InputError  # noqa: E402
+from evomorph.cli import main
+from evomorph.errors import InputError
 
 
 def _sources(tmp_path: Path, conditions=("a", "b"), seeds=(3, 5, 7)) -> list[RunSource]:

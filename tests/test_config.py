@@ -174,3 +174,69 @@ def test_unreadable_and_malformed_files_name_the_file(tmp_path) -> None:
     bad.write_text("seeds: [1,\n")
     with pytest.raises(InputError, match="bad.yaml: malformed YAML"):
         load_study_config(bad)
+
+
+def test_videos_are_off_by_default_with_the_default_sizes() -> None:
+    videos = study_config_from_dict(minimal()).videos
+    assert not videos.enabled
+    assert (videos.seconds, videos.fps, videos.size) == (30.0, 30.0, (640, 480))
+    assert (videos.runs_per_condition, videos.sheet_stills, videos.sheet_size) == (3, 6, (320, 240))
+    given = {"enabled": True, "seconds": 5, "fps": 24, "size": "320x200", "runs_per_condition": 1}
+    videos = study_config_from_dict(minimal(videos=given)).videos
+    assert videos.enabled and (videos.seconds, videos.fps, videos.size) == (5.0, 24.0, (320, 200))
+    assert videos.runs_per_condition == 1
+
+
+@pytest.mark.parametrize(
+    ("videos", "key"),
+    [
+        ({"enabled": "yes"}, "config key videos.enabled"),
+        ({"size": "640*480"}, "config key videos.size"),
+        ({"sheet_size": "0x10"}, "config key videos.sheet_size"),
+        ({"fps": 0}, "config key videos.fps"),
+        ({"runs_per_condition": 0}, "config key videos.runs_per_condition"),
+        ({"length": 3}, "config key videos: unknown key"),
+    ],
+)
+def test_bad_video_settings_name_the_key(videos, key) -> None:
+    with pytest.raises(InputError, match=key.replace(".", r"\.")):
+        study_config_from_dict(minimal(videos=videos))
+
+
+def test_a_runs_settings_give_the_same_run_as_the_study() -> None:
+    import json
+
+    from evomorph.config import run_settings, study_of_run, validate_config
+
+    config = validate_config(minimal(evolution={"generations": 7}, analysis={"alpha": 0.01}))
+    settings = run_settings(config, "b")
+    assert set(settings) == {"evolution", "simulation", "condition", "terrain"}
+    assert settings["terrain"] == config["terrains"]["hills"]  # b's terrain, not the others
+    study, one = study_config_from_dict(config), study_of_run(json.dumps(settings), "b", 7)
+    assert one.evolution_settings("b", 7) == study.evolution_settings("b", 7)
+    assert one.simulation_settings("b") == study.simulation_settings("b")
+    assert one.terrains["hills"] == study.terrains["hills"]
+    assert one.seeds == (7,) and one.evolution.generations == 7
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("{not json", "malformed JSON"),
+        ('{"evolution": {}}', "the keys evolution, simulation, condition, terrain"),
+        (
+            '{"evolution": {"generations": -1}, "simulation": {}, "condition": {"terrain": "t"},'
+            ' "terrain": {"kind": "plain"}}',
+            "config key evolution.generations",
+        ),
+        (
+            '{"evolution": {}, "simulation": {}, "condition": {}, "terrain": {"kind": "plain"}}',
+            "condition.terrain",
+        ),
+    ],
+)
+def test_bad_run_settings_name_what_is_wrong(text, message) -> None:
+    from evomorph.config import study_of_run
+
+    with pytest.raises(InputError, match=message):
+        study_of_run(text, "c", 1)

@@ -11,7 +11,6 @@ import random
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -124,32 +123,164 @@ def test_same_seed_twice_and_with_two_threads_is_bit_identical(reference, tmp_pa
     assert outputs(tmp_path / "again") == expected
 
 
-def test_sigkill_at_a_random_moment_then_resume_is_bit_identical(tmp_path):
-    config = write_config(tmp_path, generations=25)
-    assert evolve_cli(config, tmp_path / "whole") == 0
+def test_a_runs_settings_give_the_run_of_its_study_file(reference, tmp_path, capsys):
+    """`--settings` (what the workflow passes: the run's part of the study) computes exactly
+    the run that `--config` with the whole study file computes."""
+    from evomorph.config import run_settings, validate_config
+
+    config, run = reference
+    settings = json.dumps(
+        run_settings(validate_config(yaml.safe_load(config.read_text())), "plain_la")
+    )
+    args = ["evolve", "--settings", settings, "--condition", "plain_la", "--seed", "1"]
+    assert main([*args, "--out", str(tmp_path / "from_settings")]) == 0
+    assert outputs(tmp_path / "from_settings") == outputs(run)
+    capsys.readouterr()
+    assert main([*args[:2], "{}", *args[3:], "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err
+    assert "evomorph evolve: error: --settings:" in err and "the keys evolution" in err
+    with pytest.raises(SystemExit):  # one of --config and --settings, not both
+        main([*args, "--config", str(config), "--out", str(tmp_path / "both")])
+    assert "not allowed with argument" in capsys.readouterr().err
+
+
+#: Runs `evomorph` (argv[3:]) and kills itself with SIGKILL at the argv[2]-th call of the
+#: function that argv[1] names: a kill at one exact moment of a run, on any host.
+KILLER = r"""
+import contextlib, json, os, signal, sys
+
+import evomorph.evolution.loop as loop
+import evomorph.evolution.records as records
+import evomorph.evolution.state as state
+import evomorph.sim.evaluator as evaluator
+from evomorph.cli import main
+
+point, count = sys.argv[1], int(sys.argv[2])
+calls = 0
+
+
+def now():
+    global calls
+    calls += 1
+    return calls == count
+
+
+def die():
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def before(owner, name):
+    func = getattr(owner, name)
+
+    def wrapper(*args, **kwargs):
+        if now():
+            die()
+        return func(*args, **kwargs)
+
+    setattr(owner, name, wrapper)
+
+
+def torn_journal(self, rows):
+    rows = list(rows)
+    if now():  # half of the rows' bytes reach the journal
+        data = "".join(json.dumps(list(r), allow_nan=True) + "\n" for r in rows).encode()
+        with self.path.open("ab") as f:
+            f.write(data[: len(data) // 2])
+            f.flush()
+            os.fsync(f.fileno())
+        die()
+    return append(self, rows)
+
+
+@contextlib.contextmanager
+def torn_state(path, **kwargs):
+    with atomic_output(path, **kwargs) as handle:
+        if now():  # the state's payload is written, its seal and the rename are not
+            class Handle:
+                def __init__(self):
+                    self.writes = 0
+
+                def write(self, data):
+                    self.writes += 1
+                    if self.writes == 2:
+                        handle.flush()
+                        die()
+                    return handle.write(data)
+
+            yield Handle()
+        else:
+            yield handle
+
+
+if point == "evaluate":
+    before(evaluator.Evaluator, "evaluate")
+elif point == "journal":
+    before(records.Journal, "append")
+elif point == "torn_journal":
+    append = records.Journal.append
+    records.Journal.append = torn_journal
+elif point == "state":
+    before(loop, "write_state")
+elif point == "torn_state":
+    atomic_output = state.atomic_output
+    state.atomic_output = torn_state
+elif point == "outputs":
+    before(loop, "write_text_atomic")
+else:
+    raise SystemExit(f"unknown kill point {point}")
+sys.exit(main(sys.argv[3:]))
+"""
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory) -> tuple[Path, dict[str, bytes]]:
+    """A 4-generation run of the tiny config, in one go: (config, its outputs)."""
+    tmp = tmp_path_factory.mktemp("uninterrupted")
+    config = write_config(tmp, generations=4)
+    assert evolve_cli(config, tmp / "run") == 0
+    return config, outputs(tmp / "run")
+
+
+@pytest.mark.parametrize(
+    ("point", "count", "what", "saved"),
+    [
+        ("evaluate", 3, "while generation 2 is evaluated", 1),
+        ("journal", 6, "between generation 2's two journals", 1),
+        ("torn_journal", 6, "half-way through a journal's rows", 1),
+        ("state", 4, "after generation 2's journals, before its state", 1),
+        ("torn_state", 4, "half-way through writing the state", 1),
+        ("outputs", 1, "after the Parquet files, before final_population.json", 4),
+    ],
+)
+def test_sigkill_then_resume_is_bit_identical(uninterrupted, tmp_path, point, count, what, saved):
+    """SIGKILL at one exact moment (the process kills itself there), then resume: the same
+    bytes as the run that was never killed."""
+    config, expected = uninterrupted
     out = tmp_path / "killed"
-    command = [sys.executable, "-m", "evomorph.cli", "evolve", "--config", str(config)]
-    command += ["--condition", "plain_la", "--seed", "1", "--out", str(out)]
+    command = ["evolve", "--config", str(config), "--condition", "plain_la", "--seed", "1"]
+    command += ["--out", str(out)]
+    killed = subprocess.run(
+        [sys.executable, "-c", KILLER, point, str(count), *command],
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=120,
+    )
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    assert not (out / "final_population.json").exists(), f"the run ended before it was {what}"
     state = out / "state" / "state.json"
-    proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 60
-        while not state.exists():
-            assert proc.poll() is None, proc.stderr.read()
-            assert time.monotonic() < deadline
-            time.sleep(0.002)
-        time.sleep(random.Random(os.getpid()).uniform(0.0, 0.3))
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == -signal.SIGKILL
-    assert not (out / "history.parquet").exists(), "the run ended before it was killed"
-    resumed = subprocess.run(command, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert json.loads(state.read_text())["generation"] == saved
+    leftovers = [p.name for p in out.rglob(".*") if p.name != ".evolve.lock"]
+    assert bool(leftovers) == (point == "torn_state"), leftovers  # a temporary state file
+    history = out / "state" / "history.jsonl"
+    torn = not history.read_bytes().endswith(b"\n")
+    assert torn == (point == "torn_journal")
+    resumed = subprocess.run(
+        [sys.executable, "-m", "evomorph.cli", *command], stderr=subprocess.PIPE, text=True
+    )
     assert resumed.returncode == 0, resumed.stderr
     assert "resuming" in resumed.stderr
-    assert outputs(out) == outputs(tmp_path / "whole")
+    assert outputs(out) == expected
+    assert not [p for p in out.rglob("*") if p.name.startswith(".") and p.name != ".evolve.lock"]
 
 
 def test_corrupt_or_foreign_state_is_refused_naming_the_file(reference, tmp_path, capsys):
@@ -212,19 +343,19 @@ def test_rough_terrain_from_the_config_or_the_workflows_file_is_the_same_run(tmp
     assert outputs(run) == outputs(tmp_path / "generated")
 
 
-def _initial_genomes(study, condition: str) -> list:
-    from evomorph.evolution.loop import _Run
-    from evomorph.genome.neat_config import CppnSpace
+def _initial_genomes(study, condition: str, out: Path, evaluate) -> list:
+    """The body and brain genomes of generation 0 of seed 3 of ``condition``: the final
+    population of its run stopped there."""
+    import dataclasses
 
-    run = _Run(study.evolution_settings(condition, 3), lambda batch: [], Path("unused"), {})
-    return [
-        (CppnSpace.to_dict(i.body_genome), CppnSpace.to_dict(i.brain_genome))
-        for i in run._initial()
-    ]
+    settings = dataclasses.replace(study.evolution_settings(condition, 3), generations=0)
+    evolve(settings, evaluate, out)
+    final = json.loads((out / "final_population.json").read_text())
+    return [(i["body_genome"], i["brain_genome"]) for i in final["individuals"]]
 
 
 @pytest.mark.parametrize("streams", ["independent", "common"])
-def test_random_streams_of_two_conditions_with_one_seed(tmp_path, streams):
+def test_random_streams_of_two_conditions_with_one_seed(tmp_path, streams, size_fitness):
     """Default: plain and rough runs of seed 3 start from different genomes (streams from
     (condition, seed)); with random_streams: common they start from the same ones."""
     from evomorph.config import load_study_config
@@ -236,10 +367,12 @@ def test_random_streams_of_two_conditions_with_one_seed(tmp_path, streams):
     path.write_text(yaml.safe_dump(config))
     study = load_study_config(path)
     assert study.evolution.random_streams == streams
-    plain, rough = _initial_genomes(study, "plain"), _initial_genomes(study, "rough")
+    plain = _initial_genomes(study, "plain", tmp_path / "plain", size_fitness)
+    rough = _initial_genomes(study, "rough", tmp_path / "rough", size_fitness)
     assert len(plain) == len(rough) == MU
     assert (plain == rough) == (streams == "common")
-    assert _initial_genomes(study, "plain") == plain  # and each is reproducible
+    again = _initial_genomes(study, "plain", tmp_path / "again", size_fitness)
+    assert again == plain  # and each is reproducible
     settings = study.evolution_settings("plain", 3)
     assert settings.identity()["random_streams"] == streams
     neat, selection = settings.random_state("neat"), settings.random_state("selection")

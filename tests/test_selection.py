@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import random
 
@@ -9,7 +10,7 @@ import pytest
 
 from evomorph.body.modules import ModuleType
 from evomorph.errors import InputError
-from evomorph.evolution.loop import _Run
+from evomorph.evolution import evolve
 from evomorph.evolution.selection import binary_tournament, select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
 from evomorph.genome import body_space, neat_random
@@ -126,44 +127,52 @@ def test_crossover_takes_structure_from_the_fitter_parent_and_copy_is_exact():
     assert CppnSpace.to_dict(copy) != CppnSpace.to_dict(g2)  # a deep copy
 
 
-class _Outcome:
-    def __init__(self, fitness: float) -> None:
-        self.fitness, self.valid, self.reason = fitness, True, ""
+def _genomes(run_dir) -> dict[int, dict]:
+    """id -> the final population's individuals (genomes, parents) of a run directory."""
+    final = json.loads((run_dir / "final_population.json").read_text())
+    return {ind["id"]: ind for ind in final["individuals"]}
 
 
-def _fitness_of_size(batch):
-    """Test-only deterministic fitness: more modules and larger own weights score higher."""
-    return [_Outcome(body.count() + 0.1 * sum(brain.own)) for body, brain in batch]
+def _links(genome: dict) -> set[tuple[int, int]]:
+    return {(c["in"], c["out"]) for c in genome["connections"]}
+
+
+def _nodes(genome: dict) -> set[int]:
+    return {n["key"] for n in genome["nodes"]}
 
 
 @pytest.mark.parametrize("crossover", [False, True])
-def test_crossover_switch_in_the_loop(tmp_path, crossover):
+def test_crossover_switch_in_the_loop(tmp_path, crossover, size_fitness):
     """Reference bug copy_parent_1: every child is parent 1's genomes plus one mutation (at
     most one new node, which replaces the link it splits by two, or one new link); without
-    it: NEAT crossover of both."""
-    settings = EvolutionSettings(
-        population_size=8, offspring_size=30, generations=1, seed=4,
-        reference_bugs=() if crossover else ("copy_parent_1",), initial_mutations=25,
-    )  # fmt: skip
-    assert settings.crossover is crossover
-    run = _Run(settings, _fitness_of_size, tmp_path, {})
-    run.population = run._initial()
-    run._evaluate(run.population)
-    by_id = {ind.id: ind for ind in run.population}
-    children = run._offspring(1)
+    it: NEAT crossover of both. Parents: generation 0, the final population of the same run
+    stopped there; children: the final population's individuals born in generation 1."""
+
+    def settings(generations: int) -> EvolutionSettings:
+        return EvolutionSettings(
+            population_size=8, offspring_size=30, generations=generations, seed=4,
+            reference_bugs=() if crossover else ("copy_parent_1",), initial_mutations=25,
+        )  # fmt: skip
+
+    assert settings(1).crossover is crossover
+    evolve(settings(0), size_fitness, tmp_path / "initial")
+    evolve(settings(1), size_fitness, tmp_path / "run")
+    by_id = _genomes(tmp_path / "initial")
+    children = [i for i in _genomes(tmp_path / "run").values() if i["generation"] == 1]
+    assert len(children) >= 4  # most of the 8 survivors are among the 30 children
     from_second = 0
     for child in children:
-        p1, p2 = by_id[child.parent1], by_id[child.parent2]
-        assert p1.id != p2.id
+        p1, p2 = by_id[child["parent1"]], by_id[child["parent2"]]
+        assert p1["id"] != p2["id"]
         for attr in ("body_genome", "brain_genome"):
-            c, a, b = getattr(child, attr), getattr(p1, attr), getattr(p2, attr)
-            extra_c = set(c.connections) - set(a.connections)
-            missing_c = set(a.connections) - set(c.connections)
-            extra_n = set(c.nodes) - set(a.nodes)
+            c, a, b = child[attr], p1[attr], p2[attr]
+            extra_c = _links(c) - _links(a)
+            missing_c = _links(a) - _links(c)
+            extra_n = _nodes(c) - _nodes(a)
             if not crossover:
-                assert set(a.nodes) <= set(c.nodes) and len(extra_n) <= 1
+                assert _nodes(a) <= _nodes(c) and len(extra_n) <= 1
                 assert len(extra_c) <= 1 + len(extra_n) and len(missing_c) <= len(extra_n)
             else:
-                from_second += bool(set(c.connections) & (set(b.connections) - set(a.connections)))
+                from_second += bool(_links(c) & (_links(b) - _links(a)))
     if crossover:
         assert from_second > 0  # genes of parent 2 show up

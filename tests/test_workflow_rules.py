@@ -8,7 +8,6 @@ import json
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,18 +15,28 @@ import pandas as pd
 import pytest
 import yaml
 from matplotlib.image import imread
+from synthetic_runs import write_run
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synthetic_runs import write_run  # noqa: E402
-
-from evomorph.analysis.aggregate import RunSource, aggregate_runs  # noqa: E402
-from evomorph.analysis.io import write_csv_atomic  # noqa: E402
+from evomorph.analysis.aggregate import RunSource, aggregate_runs
+from evomorph.analysis.io import write_csv_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "tests" / "data" / "tiny_config.yaml"
 CONDITIONS = ("plain_la", "plain_nola", "rough_nola")  # the tiny config's, in config order
 SEEDS = (1, 2)
 RUN_FILES = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
+#: The software record of the synthetic runs (as `evomorph.provenance.software` writes it).
+SOFTWARE = {
+    "evomorph": "0.1.0",
+    "git_commit": "0123abc",
+    "git_dirty": False,
+    "python": "3.11.7",
+    "mujoco": "4.0.1",
+    "neat-python": "2.0.0",
+    "numpy": "2.4.6",
+    "scipy": "1.17.1",
+    "platform": "Linux-x86_64",
+}
 
 pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="needs snakemake")
 
@@ -46,10 +55,17 @@ def _copy_workflow(dest: Path) -> Path:
 
 
 def _snakemake(
-    project: Path, *args: str, configfile: Path | str = TINY, check: bool = True
+    project: Path,
+    *args: str,
+    configfile: Path | str = TINY,
+    check: bool = True,
+    env: dict[str, str] | None = None,
 ) -> subprocess.CompletedProcess:
     cmd = ["snakemake", *args, "--cores", "2", "--configfile", str(configfile)]
-    result = subprocess.run(cmd, cwd=project, capture_output=True, text=True, timeout=900)
+    environ = {**os.environ, **(env or {})}
+    result = subprocess.run(
+        cmd, cwd=project, capture_output=True, text=True, timeout=900, env=environ
+    )
     if check and result.returncode != 0:
         logs = "\n".join(p.read_text() for p in (project / "logs").rglob("*.log"))
         raise AssertionError(f"{' '.join(cmd)} failed:\n{result.stderr[-4000:]}\n{logs[-3000:]}")
@@ -104,6 +120,7 @@ def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.Data
             run_dir = project / "results" / "runs" / condition / f"seed_{seed}"
             shift = 0.3 if condition == "rough_nola" else 0.0
             kwargs = {"generations": 1, "mu": 4, "shift": shift, "la": condition == "plain_la"}
+            kwargs["software"] = SOFTWARE
             path = write_run(run_dir, seed * 10 + index + len(condition), **kwargs)
             pd.DataFrame({"id": [0], "fitness": [0.0]}).to_parquet(run_dir / "evaluations.parquet")
             frames[condition, seed] = pd.read_parquet(path)
@@ -208,6 +225,35 @@ def test_aggregate_runs(project: Path) -> None:
     assert row["coverage"] == pytest.approx(last["coverage"].mean())
     progression = pd.read_csv(project / "results/aggregate/progression.csv")
     assert len(progression) == len(CONDITIONS) * len(SEEDS) * 2
+    software = pd.read_csv(project / "results/aggregate/software.csv", dtype=str)
+    assert list(zip(software["condition"], software["seed"].astype(int), strict=True)) == [
+        (c, s) for c in CONDITIONS for s in SEEDS
+    ]
+    assert (software["mujoco"] == "4.0.1").all() and (software["git_commit"] == "0123abc").all()
+    assert (software["git_dirty"] == "false").all() and (software["other_software"] == "0").all()
+    log = (project / "logs/aggregate_runs/aggregate_runs.log").read_text()
+    assert "warning" not in log
+
+
+def test_aggregate_runs_warns_when_runs_of_an_experiment_differ_in_software(project) -> None:
+    _synthetic_study(project)
+    final = project / "results/runs/rough_nola/seed_2/final_population.json"
+    data = json.loads(final.read_text())
+    data["software"] = {**SOFTWARE, "mujoco": "4.1.0"}
+    final.write_text(json.dumps(data))
+    result = _snakemake(
+        project, "results/aggregate/software.csv", "--allowed-rules", "aggregate_runs"
+    )
+    software = pd.read_csv(project / "results/aggregate/software.csv", dtype=str)
+    assert sorted(software["mujoco"]) == ["4.0.1"] * 5 + ["4.1.0"]
+    # exp2 (plain_nola vs rough_nola) has the odd run, exp1 (plain_la vs plain_nola) has not
+    line = (
+        "evomorph aggregate: warning: experiment exp2: the runs differ in mujoco: 4.0.1 "
+        "(plain_nola seed 1, 2; rough_nola seed 1); 4.1.0 (rough_nola seed 2)"
+    )
+    assert line in result.stderr, result.stderr  # shown, and in the log
+    assert line in (project / "logs/aggregate_runs/aggregate_runs.log").read_text()
+    assert "warning: experiment exp1" not in result.stderr
 
 
 def _exact_p_2_vs_2(a, b) -> float:
@@ -379,6 +425,79 @@ def test_tabulate_ea_parameters(project: Path) -> None:
     _check_png(project / "results/figures/ea_parameters.png", min_width=900)
 
 
+# -- the DAG is a function of the config ------------------------------------------------
+
+
+def _jobs(result: subprocess.CompletedProcess) -> dict[str, int]:
+    """The job counts of a dry run's table."""
+    table = result.stdout.split("Job stats:", 1)[1].split("\n\n", 1)[0]
+    counts = {}
+    for line in table.splitlines()[3:]:
+        name, count = line.split()
+        counts[name] = int(count)
+    return counts
+
+
+def test_dag_does_not_depend_on_results_videos(project: Path) -> None:
+    before = _snakemake(project, "--dag").stdout
+    jobs = _jobs(_snakemake(project, "-n", "--forceall"))
+    videos = project / "results" / "videos" / "plain_la"
+    videos.mkdir(parents=True)
+    for name in ("rank_1.mp4", "contact_sheet.png", "../gl_backend.txt"):
+        (videos / name).write_bytes(b"made before")
+    assert _snakemake(project, "--dag").stdout == before
+    assert _jobs(_snakemake(project, "-n", "--forceall")) == jobs
+    assert not {"check_gl", "render_video", "render_contact_sheet"} & set(jobs)
+
+
+def test_videos_come_from_the_config_or_the_videos_target(project: Path) -> None:
+    config = yaml.safe_load(TINY.read_text())
+    config["videos"] = {"enabled": True, "runs_per_condition": 1, "seconds": 2.5}
+    enabled = project / "videos_on.yaml"
+    enabled.write_text(yaml.safe_dump(config))
+    jobs = _jobs(_snakemake(project, "-n", configfile=enabled))
+    assert jobs["check_gl"] == 1 and jobs["render_contact_sheet"] == len(CONDITIONS)
+    assert jobs["render_video"] == len(CONDITIONS)  # one run per condition
+    dry = _snakemake(project, "-n", "-p", "results/videos/plain_la/rank_1.mp4", configfile=enabled)
+    assert "--seconds 2.5" in dry.stdout and "--settings" in dry.stdout
+    # off (the default): not in the default target, but `videos` still makes them all
+    target = _jobs(_snakemake(project, "-n", "videos"))
+    assert target["render_video"] == len(CONDITIONS) * len(SEEDS)  # 3 per condition, 2 seeds
+    assert target["check_gl"] == 1 and target["render_contact_sheet"] == len(CONDITIONS)
+
+
+def test_check_gl_fails_with_its_one_line_and_nothing_stops_the_dry_run(project: Path) -> None:
+    from evomorph.sim import gl
+
+    no_gl = {"MUJOCO_GL": "nothing"}
+    assert _snakemake(project, "-n", "videos", env=no_gl).returncode == 0  # no exit at parse
+    result = _snakemake(project, "results/videos/gl_backend.txt", env=no_gl, check=False)
+    assert result.returncode != 0
+    assert "MUJOCO_GL='nothing' is not one of" in result.stderr
+    assert not (project / "results/videos/gl_backend.txt").exists()
+    if gl.gl_available():
+        _snakemake(project, "results/videos/gl_backend.txt")
+        assert (project / "results/videos/gl_backend.txt").read_text().strip() == gl.backend()
+
+
+def test_config_overrides_reach_the_evolve_job(project: Path) -> None:
+    _plain_terrain(project)
+    target = "results/runs/plain_nola/seed_1/history.parquet"
+    override = "evolution={generations: 2, population_size: 3}"
+    _snakemake(project, target, "--allowed-rules", "evolve_population", "--config", override)
+    run = project / "results/runs/plain_nola/seed_1"
+    history = pd.read_parquet(run / "history.parquet")
+    assert sorted(history["generation"].unique()) == [0, 1, 2]  # the study file says 1
+    assert (history.groupby("generation").size() == 3).all()  # and 4
+    evolution = json.loads((run / "final_population.json").read_text())["evolution"]
+    assert evolution["generations"] == 2 and evolution["offspring_size"] == 2  # merged
+    # the job's params are what it read: the same override again is up to date, another not
+    dry = _snakemake(project, target, "-n", "--config", override)
+    assert "Nothing to be done" in dry.stdout + dry.stderr
+    dry = _snakemake(project, target, "-n", "--config", "evolution={generations: 3}")
+    assert "evolve_population" in dry.stdout and "params" in dry.stdout.lower()
+
+
 # -- config and the whole workflow --------------------------------------------------------
 
 
@@ -410,9 +529,19 @@ def test_tiny_study_end_to_end_then_up_to_date_and_report(project: Path) -> None
         assert (project / f"results/tables/{name}_vs_paper.md").is_file()
         assert (project / f"results/figures/{name}_progression.pdf").is_file()
     assert (project / "results/figures/best_plain_la.pdf").is_file()
+    from evomorph.provenance import software
+
+    here = software()
+    final = json.loads((project / "results/runs/plain_la/seed_1/final_population.json").read_text())
+    assert final["software"] == here and final["software_history"] == [here]
+    table = pd.read_csv(project / "results/aggregate/software.csv", dtype=str)
+    assert len(table) == len(CONDITIONS) * len(SEEDS)
+    assert (table["mujoco"] == here["mujoco"]).all() and (table["numpy"] == here["numpy"]).all()
+    assert (table["python"] == here["python"]).all()
     dry = _snakemake(project, "-n")
     assert "Nothing to be done" in dry.stdout + dry.stderr
     _snakemake(project, "--report", "results/report.html")
     html = (project / "results/report.html").read_text(errors="replace")
     assert "fitness_exp1.png" in html and "exp2.csv" in html
     assert "exp2_vs_paper.csv" in html and "exp1_progression.png" in html
+    assert "software.csv" in html and "Software" in html

@@ -79,9 +79,42 @@ def _aggregate(args: argparse.Namespace) -> None:
     from evomorph.analysis.aggregate import aggregate_runs
     from evomorph.analysis.io import write_csv_atomic
 
-    runs, progression = aggregate_runs([_parse_run_arg(v) for v in args.run])
+    sources = [_parse_run_arg(v) for v in args.run]
+    software = _run_software(args, sources) if args.out_software else None
+    runs, progression = aggregate_runs(sources)
     write_csv_atomic(runs, args.out_runs)
     write_csv_atomic(progression, args.out_progression)
+    if software is not None:
+        write_csv_atomic(software, args.out_software)
+
+
+def _run_software(args: argparse.Namespace, sources):
+    """The software table of ``aggregate --out-software``; a warning on stderr per difference
+    between the runs of an experiment (``--experiment``; else of all runs)."""
+    from evomorph.analysis.software import read_run_software, software_table, software_warnings
+
+    given = {}
+    for condition, seed, path in args.population or []:
+        try:
+            given[condition, int(seed)] = path
+        except ValueError:
+            raise InputError(
+                f"--population {condition} {seed} {path}: SEED must be an integer"
+            ) from None
+    wanted = [(s.condition, s.seed) for s in sources]
+    missing = [f"{c} seed {s}" for c, s in wanted if (c, s) not in given]
+    extra = [f"{c} seed {s}" for c, s in given if (c, s) not in set(wanted)]
+    if missing or extra:
+        problem = f"no --population for {', '.join(missing)}" if missing else ""
+        problem += ("; " if missing and extra else "") + (
+            f"--population of a run not given with --run: {', '.join(extra)}" if extra else ""
+        )
+        raise InputError(f"--out-software needs one --population per --run: {problem}")
+    table = software_table([read_run_software(c, s, given[c, s]) for c, s in wanted])
+    experiments = {name: (a, b) for name, a, b in args.experiment} if args.experiment else None
+    for line in software_warnings(table, experiments):
+        print(f"evomorph aggregate: warning: {line}", file=sys.stderr)
+    return table
 
 
 def _stats(args: argparse.Namespace) -> None:
@@ -235,6 +268,26 @@ def _add_analysis_parsers(sub) -> None:
     )
     p.add_argument("--out-runs", required=True, metavar="RUNS.csv")
     p.add_argument("--out-progression", required=True, metavar="PROGRESSION.csv")
+    p.add_argument(
+        "--population",
+        nargs=3,
+        action="append",
+        metavar=("CONDITION", "SEED", "FINAL_POPULATION.json"),
+        help="a run's final population, whose software --out-software lists (repeat)",
+    )
+    p.add_argument(
+        "--experiment",
+        nargs=3,
+        action="append",
+        metavar=("NAME", "A", "B"),
+        help="warn when the runs of these two conditions differ in their software (repeat)",
+    )
+    p.add_argument(
+        "--out-software",
+        metavar="SOFTWARE.csv",
+        help="the software of every run (needs --population for each --run); warns on stderr "
+        "when the runs of an experiment (or, without --experiment, all runs) differ",
+    )
     p.set_defaults(func=_aggregate)
 
     p = sub.add_parser("stats", help="Wilcoxon tables of one experiment (CSV, Markdown, LaTeX)")
@@ -368,11 +421,10 @@ def _simulate(args: argparse.Namespace) -> None:
 def _evolve(args: argparse.Namespace) -> None:
     import logging
 
-    from evomorph.config import load_study_config
     from evomorph.evolution.simulated import evolve_simulated
     from evomorph.sim.terrain import load_terrain
 
-    study = load_study_config(args.config)
+    study = _study_of(args, seed=args.seed)
     condition = study.condition(args.condition)
     threads = study.threads if args.threads is None else args.threads
     if threads < 1:
@@ -446,6 +498,31 @@ def _terrain(args: argparse.Namespace) -> None:
     print(json.dumps(save_terrain(terrain, args.out)))
 
 
+def _study_of(args: argparse.Namespace, *, seed: int = 0):
+    """The study that ``--config FILE`` or ``--settings JSON`` (one run's settings, as the
+    workflow passes them) gives, for ``--condition``."""
+    from evomorph.config import load_study_config, study_of_run
+
+    if args.settings is not None:
+        try:
+            return study_of_run(args.settings, args.condition, seed)
+        except InputError as exc:
+            raise InputError(f"--settings: {exc}") from None
+    return load_study_config(args.config)
+
+
+def _add_study_args(p: argparse.ArgumentParser, *, required: bool) -> None:
+    """``--config`` or ``--settings`` (exclusive; one of them if ``required``)."""
+    g = p.add_mutually_exclusive_group(required=required)
+    g.add_argument("--config", metavar="CONFIG.yaml", help="a study config file")
+    g.add_argument(
+        "--settings",
+        metavar="JSON",
+        help="instead of --config: one run's settings, {evolution, simulation, condition, "
+        "terrain} as in a study config (what the workflow passes)",
+    )
+
+
 # --- render and view (MuJoCo's renderer, headless; docs/rendering.md) -------------------------
 
 
@@ -458,12 +535,10 @@ def _simulation_inputs(args: argparse.Namespace):
     from evomorph.sim.evaluator import SimulationSettings
     from evomorph.sim.terrain import terrain_from_argument
 
-    if (args.config is None) != (args.condition is None):
-        raise InputError("--config and --condition go together")
-    if args.config is not None:
-        from evomorph.config import load_study_config
-
-        study = load_study_config(args.config)
+    if (args.config is None and args.settings is None) != (args.condition is None):
+        raise InputError("--config and --condition go together (so do --settings and --condition)")
+    if args.condition is not None:
+        study = _study_of(args)
         condition = study.condition(args.condition).name
         settings = study.simulation_settings(condition)
         terrain = (
@@ -588,8 +663,10 @@ def _add_render_parsers(sub) -> None:
             metavar="plain|reference|PATH.npz",
             help="terrain (default plain, or the condition's terrain with --config)",
         )
-        q.add_argument("--config", metavar="CONFIG.yaml", help="simulate as this study does")
-        q.add_argument("--condition", metavar="NAME", help="... for this condition")
+        _add_study_args(q, required=False)
+        q.add_argument(
+            "--condition", metavar="NAME", help="simulate as the study's runs of it were"
+        )
         q.add_argument("--seconds", type=float, default=None, help="simulated seconds (30)")
         _add_catalogue_args(q)
 
@@ -667,11 +744,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seconds", type=float, default=None, help="simulated seconds (default 30)")
     p.add_argument("--timestep", type=float, default=None, help="physics step in s")
+    _add_study_args(p, required=False)
     p.add_argument(
-        "--config", default=None, metavar="CONFIG.yaml", help="simulate as this study does..."
-    )
-    p.add_argument(
-        "--condition", default=None, metavar="NAME", help="...for this condition (with --config)"
+        "--condition",
+        default=None,
+        metavar="NAME",
+        help="simulate as the runs of this condition were (with --config or --settings)",
     )
     _add_catalogue_args(p)
     p.add_argument(
@@ -692,7 +770,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "evolve", help="run (or resume) one seed of one condition: CPPN-NEAT (mu + lambda)"
     )
-    p.add_argument("--config", required=True, metavar="CONFIG.yaml")
+    _add_study_args(p, required=True)
     p.add_argument("--condition", required=True, metavar="NAME")
     p.add_argument("--seed", type=int, required=True, metavar="N")
     p.add_argument(

@@ -7,6 +7,7 @@ the Snakemake workflow validates with, so the CLI and the workflow read a config
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -168,6 +169,27 @@ class SimulationConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
+class VideosConfig:
+    """The videos of each condition's best robots: in the default target or not (``enabled``),
+    seconds (s), frames per second (Hz), frame size (width, height; px), how many of a
+    condition's best runs get one, and the contact sheets' stills per robot and still size."""
+
+    enabled: bool
+    seconds: float
+    fps: float
+    size: tuple[int, int]
+    runs_per_condition: int
+    sheet_stills: int
+    sheet_size: tuple[int, int]
+
+
+def _pixels(text: str) -> tuple[int, int]:
+    """(width, height) of a schema-checked ``WIDTHxHEIGHT``."""
+    width, height = text.split("x")
+    return int(width), int(height)
+
+
+@dataclass(frozen=True, kw_only=True)
 class AnalysisConfig:
     alpha: float
     best_per_condition: int
@@ -185,6 +207,7 @@ class StudyConfig:
     conditions: Mapping[str, ConditionConfig]
     experiments: Mapping[str, ExperimentConfig]
     analysis: AnalysisConfig
+    videos: VideosConfig
 
     def condition(self, name: str) -> ConditionConfig:
         if name not in self.conditions:
@@ -316,7 +339,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             headline=e["headline"],
             paper=e.get("paper"),
         )
-    ev, sim, an = cfg["evolution"], cfg["simulation"], cfg["analysis"]
+    ev, sim, an, vid = cfg["evolution"], cfg["simulation"], cfg["analysis"], cfg["videos"]
     return StudyConfig(
         seeds=tuple(cfg["seeds"]),
         threads=cfg["threads"],
@@ -341,6 +364,57 @@ def study_config_from_dict(data: Any) -> StudyConfig:
         conditions=conditions,
         experiments=experiments,
         analysis=AnalysisConfig(**an),
+        videos=VideosConfig(
+            enabled=vid["enabled"],
+            seconds=float(vid["seconds"]),
+            fps=float(vid["fps"]),
+            size=_pixels(vid["size"]),
+            runs_per_condition=vid["runs_per_condition"],
+            sheet_stills=vid["sheet_stills"],
+            sheet_size=_pixels(vid["sheet_size"]),
+        ),
+    )
+
+
+def run_settings(config: Mapping[str, Any], condition: str) -> dict[str, Any]:
+    """Everything one run of ``condition`` depends on, from a validated study config (defaults
+    filled in): its ``evolution`` and ``simulation`` sections and the entries of the condition
+    and of its terrain. Not the seeds, threads, analysis keys or other conditions.
+    `study_of_run` reads it back (``evomorph evolve --settings``)."""
+    entry = config["conditions"][condition]
+    return {
+        "evolution": config["evolution"],
+        "simulation": config["simulation"],
+        "condition": entry,
+        "terrain": config["terrains"][entry["terrain"]],
+    }
+
+
+def study_of_run(settings: Any, condition: str, seed: int) -> StudyConfig:
+    """The study of the one run (``condition``, ``seed``) whose `run_settings` are
+    ``settings`` (a mapping, or its JSON text), validated as a study config is; `InputError`
+    naming the key."""
+    if isinstance(settings, str):
+        try:
+            settings = json.loads(settings)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"malformed JSON: {exc}") from None
+    keys = ("evolution", "simulation", "condition", "terrain")
+    if not isinstance(settings, Mapping) or set(settings) != set(keys):
+        raise InputError(f"a run's settings are a JSON object with the keys {', '.join(keys)}")
+    entry = settings["condition"]
+    terrain = entry.get("terrain") if isinstance(entry, Mapping) else None
+    if not isinstance(terrain, str):
+        raise InputError("config key condition.terrain: the name of the condition's terrain")
+    return study_config_from_dict(
+        {
+            "seeds": [seed],
+            "evolution": settings["evolution"],
+            "simulation": settings["simulation"],
+            "terrains": {terrain: settings["terrain"]},
+            "conditions": {condition: entry},
+            "experiments": {},
+        }
     )
 
 

@@ -1,7 +1,10 @@
 rule aggregate_runs:
-    """The last generation of every run -> one row per run; the per-generation progression."""
+    """The last generation of every run -> one row per run; the per-generation progression;
+    the software of every run (a warning, shown and logged, when the runs of an experiment
+    differ in it)."""
     input:
         histories=all_histories,
+        populations=all_populations,
     output:
         runs=report(
             "results/aggregate/runs.csv",
@@ -10,6 +13,12 @@ rule aggregate_runs:
             labels={"table": "runs (last generation)"},
         ),
         progression="results/aggregate/progression.csv",
+        software=report(
+            "results/aggregate/software.csv",
+            caption="../../report/software.rst",
+            category="Software",
+            labels={"table": "software of every run"},
+        ),
     log:
         "logs/aggregate_runs/aggregate_runs.log",
     benchmark:
@@ -18,9 +27,13 @@ rule aggregate_runs:
         "../envs/evomorph.yaml"
     params:
         runs=run_args,
+        populations=population_args,
+        experiments=experiment_args(),
     shell:
-        "evomorph aggregate {params.runs} --out-runs {output.runs:q}"
-        " --out-progression {output.progression:q} > {log:q} 2>&1"
+        "evomorph aggregate {params.runs} {params.populations} {params.experiments}"
+        " --out-runs {output.runs:q} --out-progression {output.progression:q}"
+        " --out-software {output.software:q} > {log:q} 2>&1"
+        " && {{ grep -F ': warning: ' {log:q} >&2 || true; }}"
 
 
 rule compute_stats:

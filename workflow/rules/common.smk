@@ -1,14 +1,14 @@
 # Helpers shared by the rules: config validation, paths, and per-rule parameters.
 
 import json
-import os
 import re
-import sys
 from pathlib import Path
 
+import yaml
 from snakemake.exceptions import WorkflowError
+from snakemake.utils import update_config
 
-from evomorph.config import study_config_from_dict
+from evomorph.config import run_settings, study_config_from_dict
 from evomorph.errors import InputError
 
 SCHEMA = "workflow/schemas/config.schema.yaml"
@@ -32,9 +32,35 @@ wildcard_constraints:
     seed="[0-9]+",
 
 
+def _yaml_typed(value):
+    """A value of a nested --config override with its scalars typed as YAML types them
+    ("3" -> 3, "true" -> True, "null" -> None); other text stays text."""
+    if isinstance(value, dict):
+        return {k: _yaml_typed(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_yaml_typed(v) for v in value]
+    if isinstance(value, str) and value:
+        try:
+            typed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+        if typed is None or isinstance(typed, (bool, int, float)):
+            return typed
+    return value
+
+
+def type_overrides(cfg):
+    """Snakemake reads the values inside a nested --config override (evolution='{generations:
+    3}') as text; type them as in a study file, so that they validate alike."""
+    for key, value in (workflow.config_settings.config or {}).items():
+        if isinstance(value, (dict, list)):
+            update_config(cfg, {key: _yaml_typed(value)})
+
+
 def load_study(cfg):
     """Validate the config (filling the schema's defaults into it) and build the typed study;
     a wrong key, type or value stops the workflow with a message naming the key."""
+    type_overrides(cfg)
     try:
         validate(cfg, SCHEMA, set_default=True)
         return study_config_from_dict(cfg)
@@ -45,26 +71,6 @@ def load_study(cfg):
         except InputError as named:
             raise WorkflowError(f"invalid config: {named}") from None
         raise exc
-
-
-def evolve_config_file():
-    """The YAML file that the evolve jobs read (the study file given, else the default)."""
-    given = workflow.config_settings.configfiles
-    overrides = set(workflow.config_settings.config or {})
-    relevant = overrides & {
-        "seeds",
-        "evolution",
-        "simulation",
-        "terrains",
-        "conditions",
-    }
-    if len(given) > 1 or relevant:
-        raise WorkflowError(
-            "evolve jobs read one study file: give exactly one --configfile and put "
-            f"{', '.join(sorted(relevant)) or 'every key'} into it (not --config)"
-        )
-    # Relative to the working directory, so that moving the project changes no params.
-    return os.path.relpath(given[0]) if given else "config/config.yaml"
 
 
 def seeds():
@@ -99,20 +105,12 @@ def terrain_args(wildcards):
 
 
 def evolve_settings(wildcards):
-    """Everything a run's result depends on, as one JSON string: a params rerun trigger that
-    changes only when this run's settings change (not for analysis keys or other conditions).
-    """
-    condition = STUDY.condition(wildcards.condition)
-    terrain = STUDY.terrains[condition.terrain]
-    return json.dumps(
-        {
-            "evolution": config["evolution"],
-            "simulation": config["simulation"],
-            "condition": config["conditions"][condition.name],
-            "terrain": config["terrains"][terrain.name],
-        },
-        sort_keys=True,
-    )
+    """Everything a run of the condition depends on (evomorph.config.run_settings), as one
+    JSON string: what `evomorph evolve --settings` reads, so --config overrides reach the
+    job, and a params rerun trigger that changes only when this run's settings change (not
+    for analysis keys, seeds or other conditions)."""
+    condition = STUDY.condition(wildcards.condition).name
+    return json.dumps(run_settings(config, condition), sort_keys=True)
 
 
 def condition_terrain(wildcards):
@@ -133,6 +131,31 @@ def all_histories(wildcards):
     return [
         run_file(c, s, "history.parquet") for c in STUDY.conditions for s in STUDY.seeds
     ]
+
+
+def all_populations(wildcards):
+    return [
+        run_file(c, s, "final_population.json")
+        for c in STUDY.conditions
+        for s in STUDY.seeds
+    ]
+
+
+def population_args(wildcards):
+    """``--population CONDITION SEED FINAL_POPULATION`` for every run of the study."""
+    return " ".join(
+        f"--population {c} {s} {run_file(c, s, 'final_population.json')}"
+        for c in STUDY.conditions
+        for s in STUDY.seeds
+    )
+
+
+def experiment_args():
+    """``--experiment NAME A B`` for every experiment of the study."""
+    return " ".join(
+        f"--experiment {name} {' '.join(e.conditions)}"
+        for name, e in STUDY.experiments.items()
+    )
 
 
 def experiment(wildcards):
@@ -193,7 +216,10 @@ def modules_condition():
 
 def all_outputs():
     """Every table and figure of the study."""
-    out = [f"{RESULTS}/aggregate/runs.csv", f"{RESULTS}/aggregate/progression.csv"]
+    out = [
+        f"{RESULTS}/aggregate/{name}.csv"
+        for name in ("runs", "progression", "software")
+    ]
     for name in STUDY.experiments:
         out += [f"{RESULTS}/tables/{name}.{ext}" for ext in ("csv", "md", "tex")]
         out += [f"{RESULTS}/tables/{name}_vs_paper.{ext}" for ext in ("csv", "md")]
@@ -209,19 +235,24 @@ def all_outputs():
     return out
 
 
+def default_outputs():
+    """The default target: every table and figure, and the videos where `videos.enabled`."""
+    return all_outputs() + (video_outputs() if STUDY.videos.enabled else [])
+
+
 # --- videos (render.smk) ---------------------------------------------------------------
 
-#: Length (s) and frame rate (Hz) of each video; how many of a condition's best runs get one.
-VIDEO_SECONDS = 30.0
-VIDEO_FPS = 30
-VIDEO_SIZE = "640x480"
-VIDEO_RUNS = 3
-SHEET_STILLS = 6
-SHEET_SIZE = "320x240"
+#: The sentinel of check_gl: the GL backend that works (the render rules' input).
+GL_SENTINEL = f"{RESULTS}/videos/gl_backend.txt"
+
+
+def pixels(size):
+    """``WIDTHxHEIGHT`` of a (width, height) in pixels."""
+    return "x".join(str(n) for n in size)
 
 
 def video_ranks():
-    return list(range(1, min(VIDEO_RUNS, len(STUDY.seeds)) + 1))
+    return list(range(1, min(STUDY.videos.runs_per_condition, len(STUDY.seeds)) + 1))
 
 
 def video_outputs():
@@ -233,31 +264,5 @@ def video_outputs():
     return out
 
 
-def built_videos():
-    """The videos and contact sheets that `snakemake videos` has made: `all` keeps them up to
-    date and the report includes them, but `all` never renders them the first time."""
-    return [path for path in video_outputs() if os.path.exists(path)]
-
-
 def condition_populations(wildcards):
     return [run_file(wildcards.condition, s, "final_population.json") for s in seeds()]
-
-
-def _videos_requested():
-    """Whether `videos` or a video file is a target (the DAG settings are not set while the
-    Snakefile is parsed, so the command line is read too)."""
-    settings = getattr(workflow, "dag_settings", None)
-    targets = set(getattr(settings, "targets", None) or ()) | set(sys.argv[1:])
-    return any(
-        t == "videos" or str(t).startswith(f"{RESULTS}/videos/") for t in targets
-    )
-
-
-def exit_unless_gl_available():
-    """Stop the workflow with one line when no headless GL backend can render."""
-    from evomorph.sim.gl import unavailable_reason
-
-    why = unavailable_reason()
-    if why:
-        print(f"videos: {why}", file=sys.stderr)
-        sys.exit(1)

@@ -1,7 +1,8 @@
 rule evolve_population:
     """One evolutionary run (condition, seed): per-generation records, final population and
-    best individual. The state file (params.state) is not an output: Snakemake deletes a
-    failed job's outputs, and a killed run resumes from its state."""
+    best individual, from exactly the settings it depends on (params.settings). The state
+    file (params.state) is not an output: Snakemake deletes a failed job's outputs, and a
+    killed run resumes from its state."""
     input:
         terrain=condition_terrain,
     output:
@@ -20,12 +21,11 @@ rule evolve_population:
         runtime=60,
         mem_mb=2000,
     params:
-        config=evolve_config_file(),
+        settings=evolve_settings,
         out=lambda w, output: str(Path(output.history).parent),
         state=lambda w, output: str(Path(output.history).parent / STATE_FILE),
-        settings=evolve_settings,
     shell:
         "(if [ -e {params.state:q} ]; then echo resuming from {params.state:q}; fi;"
-        " evomorph evolve --config {params.config:q} --condition {wildcards.condition}"
+        " evomorph evolve --settings {params.settings:q} --condition {wildcards.condition}"
         " --seed {wildcards.seed} --out {params.out:q} --threads {threads}"
         " --terrain {input.terrain:q}) > {log:q} 2>&1"

@@ -1,15 +1,30 @@
-# Videos and contact sheets of the best evolved robots (docs/rendering.md): `snakemake videos`.
-# Needs a headless GL backend (EGL or OSMesa) and the render extra (imageio, imageio-ffmpeg).
+# Videos and contact sheets of the best evolved robots (docs/rendering.md): part of the default
+# target where the config's `videos.enabled` is true, and always with `snakemake videos`.
+# They need a headless GL backend (EGL or OSMesa; check_gl) and the render extra (imageio,
+# imageio-ffmpeg).
 
-# Fail at once, before any job runs, when the videos are asked for and nothing can render.
-if _videos_requested():
-    exit_unless_gl_available()
+
+rule check_gl:
+    """The headless GL backend that renders (its name, the render rules' input); fails with
+    one line saying what to install where none works."""
+    output:
+        GL_SENTINEL,
+    log:
+        "logs/check_gl/check_gl.log",
+    benchmark:
+        "benchmarks/check_gl/check_gl.tsv"
+    conda:
+        "../envs/evomorph.yaml"
+    shell:
+        "evomorph render --check-gl > {output:q} 2> {log:q}"
+        " || {{ cat {log:q} >&2; exit 1; }}"
 
 
 rule render_video:
     """A video of the rank-th best run's best robot of a condition (ranked by the fitness of
-    each run's best), walking for 30 s with the camera following its core."""
+    each run's best), with the camera following its core."""
     input:
+        gl=rules.check_gl.output,
         populations=condition_populations,
         terrain=condition_terrain,
     output:
@@ -29,20 +44,21 @@ rule render_video:
     conda:
         "../envs/evomorph.yaml"
     params:
-        config=evolve_config_file(),
-        seconds=VIDEO_SECONDS,
-        fps=VIDEO_FPS,
-        size=VIDEO_SIZE,
+        settings=evolve_settings,
+        seconds=STUDY.videos.seconds,
+        fps=STUDY.videos.fps,
+        size=pixels(STUDY.videos.size),
     shell:
         "evomorph render {input.populations:q} --rank {wildcards.rank}"
-        " --config {params.config:q} --condition {wildcards.condition}"
+        " --settings {params.settings:q} --condition {wildcards.condition}"
         " --terrain {input.terrain:q} --seconds {params.seconds} --fps {params.fps}"
         " --size {params.size} {output:q} > {log:q} 2>&1"
 
 
 rule render_contact_sheet:
-    """Stills of the best robots of a condition's best runs over their 30 s, one row each."""
+    """Stills of the best robots of a condition's best runs over their run, one row each."""
     input:
+        gl=rules.check_gl.output,
         populations=condition_populations,
         terrain=condition_terrain,
     output:
@@ -60,19 +76,19 @@ rule render_contact_sheet:
     conda:
         "../envs/evomorph.yaml"
     params:
-        config=evolve_config_file(),
-        seconds=VIDEO_SECONDS,
-        stills=SHEET_STILLS,
+        settings=evolve_settings,
+        seconds=STUDY.videos.seconds,
+        stills=STUDY.videos.sheet_stills,
         top=len(video_ranks()),
-        size=SHEET_SIZE,
+        size=pixels(STUDY.videos.sheet_size),
     shell:
         "evomorph render {input.populations:q} --sheet {params.stills} --top {params.top}"
-        " --config {params.config:q} --condition {wildcards.condition}"
+        " --settings {params.settings:q} --condition {wildcards.condition}"
         " --terrain {input.terrain:q} --seconds {params.seconds}"
         " --size {params.size} {output:q} > {log:q} 2>&1"
 
 
 rule videos:
-    """Videos of the best robot of each condition's three best runs, and contact sheets."""
+    """Videos of the best robot of each condition's best runs, and contact sheets."""
     input:
         video_outputs(),

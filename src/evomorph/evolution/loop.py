@@ -15,6 +15,9 @@ global `random` module, swapped in by `neat_random`), one for selection.
 Files in the run directory: ``state/state.json`` (atomic, after every generation),
 ``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end
 ``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``.
+``final_population.json`` and the state record the software (`evomorph.provenance.software`)
+of the process that wrote them and of every process that worked on the run, in order
+(``software_history``); it is not part of the run's identity.
 A run holds an exclusive lock on ``.evolve.lock`` in the run directory from start to end, so a
 second process on the same directory fails at once; it removes the temporaries of atomic
 writes that a killed run left behind, and checks the state file and the journals (their
@@ -48,6 +51,7 @@ from evomorph.files import exclusive_lock, remove_temporaries, write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
+from evomorph.provenance import Software, software
 
 log = logging.getLogger("evomorph.evolve")
 
@@ -197,6 +201,10 @@ class _Run:
         self.next_id = 0
         self.population: list[Individual] = []
         self.best: Individual | None = None
+        #: This process's software, and every distinct one that worked on this run (started
+        #: it, resumed it, wrote its outputs), in order: recorded, never part of the identity.
+        self.software = software()
+        self.software_history: list[Software] = [self.software]
 
     # -- individuals ----------------------------------------------------------------------
 
@@ -293,6 +301,7 @@ class _Run:
             # Generation −1 (started, nothing finished) before the journals get their first
             # rows: journals are never written without a state file.
             start = {**new_state_header(self.identity), "generation": -1}
+            start["software"] = self.software_history
             start["journals"] = self._journal_records()
             write_state(self.state_path, json.dumps(start, allow_nan=True, separators=(",", ":")))
         self.evaluations.append(i.evaluation_row() for i in born)
@@ -301,6 +310,7 @@ class _Run:
         head = {
             **new_state_header(self.identity),
             "generation": self.generation,
+            "software": self.software_history,
             "next_id": self.next_id,
             "random": {
                 "neat": state_to_json(self.neat_state),
@@ -361,6 +371,7 @@ class _Run:
         self.evaluations.verify(journals.get("evaluations"))
         self.history.truncate()
         self.evaluations.truncate()
+        self._restore_software(state.get("software"))
         if state["generation"] == -1:
             return -1
         try:
@@ -384,6 +395,16 @@ class _Run:
             )
         return self.generation
 
+    def _restore_software(self, recorded: Any) -> None:
+        """The software history of the state (a state file from before it was recorded has
+        none), with this process's software added if it is new to the run."""
+        if not isinstance(recorded, list) or not all(isinstance(s, dict) for s in recorded):
+            return
+        history = list(recorded)
+        if self.software not in history:
+            history.append(self.software)
+        self.software_history = history
+
     # -- outputs --------------------------------------------------------------------------
 
     def finish(self) -> None:
@@ -395,6 +416,8 @@ class _Run:
         final = {
             "generation": self.generation,
             **self.identity,
+            "software": self.software,
+            "software_history": self.software_history,
             "individuals": [ind.to_dict(exact=False) for ind in self.population],
         }
         final["best"] = self.best.to_dict(exact=False)

@@ -233,6 +233,52 @@ properties:
       $ref: "#/$defs/name"
     additionalProperties:
       $ref: "#/$defs/experiment"
+  videos:
+    description: >-
+      videos and contact sheets of each condition's best robots, under results/videos/ (they
+      need a headless GL backend and the render extra)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: >-
+          part of the default target (and so of the report); `snakemake videos` makes them
+          either way
+        type: boolean
+        default: false
+      seconds:
+        description: simulated time, and length, of each video and contact sheet, s
+        type: number
+        exclusiveMinimum: 0
+        default: 30.0
+      fps:
+        description: video frames per second, Hz
+        type: number
+        exclusiveMinimum: 0
+        default: 30
+      size:
+        description: video frame size, WIDTHxHEIGHT in pixels
+        type: string
+        pattern: "^[1-9][0-9]*x[1-9][0-9]*$"
+        default: 640x480
+      runs_per_condition:
+        description: >-
+          videos per condition: the best robot of each of its best runs (ranked by the
+          fitness of each run's best), at most one per seed
+        type: integer
+        minimum: 1
+        default: 3
+      sheet_stills:
+        description: stills per robot on a condition's contact sheet
+        type: integer
+        minimum: 1
+        default: 6
+      sheet_size:
+        description: size of each still of a contact sheet, WIDTHxHEIGHT in pixels
+        type: string
+        pattern: "^[1-9][0-9]*x[1-9][0-9]*$"
+        default: 320x240
   analysis:
     type: object
     additionalProperties: false
