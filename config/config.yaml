@@ -58,3 +58,12 @@ experiments:
 analysis:
   alpha: 0.05
   best_per_condition: 6
+
+# Videos of each condition's best robots (docs/rendering.md): `enabled: true` puts them into
+# the default target and the report; `snakemake -c2 videos` makes them either way.
+videos:
+  enabled: false
+  seconds: 30.0
+  fps: 30
+  size: 640x480
+  runs_per_condition: 3
