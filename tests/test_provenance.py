@@ -17,10 +17,9 @@ import pytest
 import scipy
 
 import evomorph
-from evomorph import provenance
 from evomorph.errors import InputError
-from evomorph.evolution import EvolutionSettings, evolve
-from evomorph.provenance import FIELDS, checkout_state, software
+from evomorph.evolution import EvolutionSettings, evolve, provenance
+from evomorph.evolution.provenance import FIELDS, checkout_state, software
 
 ROOT = Path(__file__).resolve().parents[1]
 needs_git = pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
@@ -77,7 +76,7 @@ def test_no_commit_outside_a_checkout_of_evomorph(tmp_path: Path) -> None:
 
 @needs_git
 def test_this_checkout_is_recorded_when_running_from_it() -> None:
-    package = Path(provenance.__file__).resolve().parent
+    package = Path(provenance.__file__).resolve().parents[1]
     if package != ROOT / "src" / "evomorph" or not (ROOT / ".git").exists():
         pytest.skip("evomorph is not imported from this checkout")
     commit, dirty = checkout_state()

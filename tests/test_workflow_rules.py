@@ -25,7 +25,7 @@ TINY = ROOT / "tests" / "data" / "tiny_config.yaml"
 CONDITIONS = ("plain_la", "plain_nola", "rough_nola")  # the tiny config's, in config order
 SEEDS = (1, 2)
 RUN_FILES = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
-#: The software record of the synthetic runs (as `evomorph.provenance.software` writes it).
+#: The software record of the synthetic runs (as `evolution.provenance.software` writes it).
 SOFTWARE = {
     "evomorph": "0.1.0",
     "git_commit": "0123abc",
@@ -529,7 +529,7 @@ def test_tiny_study_end_to_end_then_up_to_date_and_report(project: Path) -> None
         assert (project / f"results/tables/{name}_vs_paper.md").is_file()
         assert (project / f"results/figures/{name}_progression.pdf").is_file()
     assert (project / "results/figures/best_plain_la.pdf").is_file()
-    from evomorph.provenance import software
+    from evomorph.evolution.provenance import software
 
     here = software()
     final = json.loads((project / "results/runs/plain_la/seed_1/final_population.json").read_text())

@@ -1,7 +1,7 @@
 """The software each run was computed with (``software`` in its ``final_population.json``,
-`evomorph.provenance`) as one table, and the differences that make runs of one experiment
-not comparable: another MuJoCo, numpy, commit, platform, ... or a run resumed under other
-software than it started with."""
+`evomorph.evolution.provenance`) as one table, and the differences that make runs of one
+experiment not comparable: another MuJoCo, numpy, commit, platform, ... or a run resumed under
+other software than it started with."""
 
 from __future__ import annotations
 
@@ -14,11 +14,11 @@ from typing import Any
 import pandas as pd
 
 from evomorph.errors import InputError
+from evomorph.evolution.provenance import FIELDS
 from evomorph.files import read_json
-from evomorph.provenance import FIELDS
 
-#: Columns of the software table: the run, the `evomorph.provenance.FIELDS`, and how many other
-#: software records worked on the run (resumed under another version: > 0).
+#: Columns of the software table: the run, `evomorph.evolution.provenance.FIELDS`, and how many
+#: other software records worked on the run (resumed under another version: > 0).
 SOFTWARE_COLUMNS: tuple[str, ...] = ("condition", "seed", *FIELDS, "other_software")
 #: Where a final population written before provenance was recorded has nothing.
 UNKNOWN = "unknown"

@@ -15,9 +15,9 @@ global `random` module, swapped in by `neat_random`), one for selection.
 Files in the run directory: ``state/state.json`` (atomic, after every generation),
 ``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end
 ``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``.
-``final_population.json`` and the state record the software (`evomorph.provenance.software`)
-of the process that wrote them and of every process that worked on the run, in order
-(``software_history``); it is not part of the run's identity.
+``final_population.json`` and the state record the software
+(`evomorph.evolution.provenance.software`) of the process that wrote them and of every process
+that worked on the run, in order (``software_history``); it is not part of the run's identity.
 A run holds an exclusive lock on ``.evolve.lock`` in the run directory from start to end, so a
 second process on the same directory fails at once; it removes the temporaries of atomic
 writes that a killed run left behind, and checks the state file and the journals (their
@@ -43,6 +43,7 @@ from evomorph.body.grid import place
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
+from evomorph.evolution.provenance import Software, software
 from evomorph.evolution.records import EVALUATIONS_SCHEMA, HISTORY_SCHEMA, Journal, write_parquet
 from evomorph.evolution.selection import select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
@@ -51,7 +52,6 @@ from evomorph.files import exclusive_lock, remove_temporaries, write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
-from evomorph.provenance import Software, software
 
 log = logging.getLogger("evomorph.evolve")
 

@@ -17,7 +17,8 @@ PACKAGES: tuple[str, ...] = ("mujoco", "neat-python", "numpy", "scipy")
 #: The fields of `software()`, in order.
 FIELDS: tuple[str, ...] = ("evomorph", "git_commit", "git_dirty", "python", *PACKAGES, "platform")
 
-_SOURCE = Path(__file__).resolve().parent
+#: The package directory (src/evomorph in a checkout).
+_SOURCE = Path(__file__).resolve().parents[1]
 _GIT_TIMEOUT_S = 10.0
 
 Software = dict[str, str | bool | None]
