@@ -240,3 +240,11 @@ def test_bad_run_settings_name_what_is_wrong(text, message) -> None:
 
     with pytest.raises(InputError, match=message):
         study_of_run(text, "c", 1)
+
+
+def test_a_negative_seed_is_named_as_the_seed() -> None:
+    from evomorph.config import run_settings, study_of_run, validate_config
+
+    settings = run_settings(validate_config(minimal()), "a")
+    with pytest.raises(InputError, match="the run seed must be >= 0, got -1"):
+        study_of_run(settings, "a", -1)

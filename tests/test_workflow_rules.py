@@ -467,17 +467,17 @@ def test_videos_come_from_the_config_or_the_videos_target(project: Path) -> None
 
 
 def test_check_gl_fails_with_its_one_line_and_nothing_stops_the_dry_run(project: Path) -> None:
-    from evomorph.sim import gl
-
     no_gl = {"MUJOCO_GL": "nothing"}
     assert _snakemake(project, "-n", "videos", env=no_gl).returncode == 0  # no exit at parse
     result = _snakemake(project, "results/videos/gl_backend.txt", env=no_gl, check=False)
     assert result.returncode != 0
     assert "MUJOCO_GL='nothing' is not one of" in result.stderr
     assert not (project / "results/videos/gl_backend.txt").exists()
-    if gl.gl_available():
+    probe = subprocess.run(["evomorph", "render", "--check-gl"], capture_output=True, text=True)
+    if probe.returncode == 0:  # a GL backend works here: the sentinel names it
         _snakemake(project, "results/videos/gl_backend.txt")
-        assert (project / "results/videos/gl_backend.txt").read_text().strip() == gl.backend()
+        sentinel = (project / "results/videos/gl_backend.txt").read_text()
+        assert sentinel == probe.stdout and sentinel.strip() in ("egl", "osmesa", "glfw")
 
 
 def test_config_overrides_reach_the_evolve_job(project: Path) -> None:

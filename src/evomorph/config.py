@@ -399,6 +399,8 @@ def study_of_run(settings: Any, condition: str, seed: int) -> StudyConfig:
             settings = json.loads(settings)
         except json.JSONDecodeError as exc:
             raise InputError(f"malformed JSON: {exc}") from None
+    if seed < 0:
+        raise InputError(f"the run seed must be >= 0, got {seed}")
     keys = ("evolution", "simulation", "condition", "terrain")
     if not isinstance(settings, Mapping) or set(settings) != set(keys):
         raise InputError(f"a run's settings are a JSON object with the keys {', '.join(keys)}")
