@@ -10,14 +10,15 @@ from snakemake.utils import min_version, validate
 min_version("9.0")
 
 
+include: "workflow/rules/common.smk"
+
+
 # The default config is read only when no --configfile is given, so that another study file
 # replaces it instead of being merged into it (Snakemake merges mappings key by key).
 if not workflow.config_settings.configfiles:
+    check_study_file(DEFAULT_CONFIG)
 
-    configfile: "config/config.yaml"
-
-
-include: "workflow/rules/common.smk"
+    configfile: DEFAULT_CONFIG
 
 
 STUDY = load_study(config)

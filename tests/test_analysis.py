@@ -170,7 +170,7 @@ def test_load_best_picks_the_fittest_of_the_final_population(tmp_path: Path) -> 
         "individuals": [
             {"id": 4, "fitness": 0.5, "body": {"type": "core"}},
             {"id": 2, "fitness": 0.9, "body": SPIDER},
-            {"id": 7, "fitness": float("-inf"), "body": {"type": "core"}},
+            {"id": 7, "fitness": None, "body": {"type": "core"}},  # invalid
         ]
     }
     path = tmp_path / "final_population.json"
@@ -178,7 +178,7 @@ def test_load_best_picks_the_fittest_of_the_final_population(tmp_path: Path) -> 
     best = load_best(path, seed=3)
     assert best.fitness == 0.9 and best.body.count() == 9 and best.seed == 3
     path.write_text(
-        json.dumps({"individuals": [{"id": 1, "fitness": None, "body": {"type": "core"}}]})
+        json.dumps({"individuals": [{"id": 1, "fitness": "high", "body": {"type": "core"}}]})
     )
     with pytest.raises(InputError, match=r"individuals\[0\]: 'fitness' must be a number"):
         load_best(path, seed=3)

@@ -168,7 +168,7 @@ def test_paper_key_names_a_paper_experiment_with_its_conditions_in_order() -> No
 
 
 def test_unreadable_and_malformed_files_name_the_file(tmp_path) -> None:
-    with pytest.raises(InputError, match="nope.yaml: cannot read config"):
+    with pytest.raises(InputError, match="nope.yaml: cannot read"):
         load_study_config(tmp_path / "nope.yaml")
     bad = tmp_path / "bad.yaml"
     bad.write_text("seeds: [1,\n")

@@ -121,7 +121,7 @@ def test_contacts_robot_with_ground_only_with_friction(kind: str) -> None:
 
 
 def test_linear_actuator_override_reaches_the_model() -> None:
-    catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=2.0, stroke_m=0.1)
+    catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=2.0, stroke_m=0.1, length_m=0.1)
     _, model, info = _compile(catalogue=catalogue)
     a = info.actuator_kinds.index("linear_actuator")
     np.testing.assert_allclose(model.actuator_forcerange[a], [-2.0, 2.0])

@@ -158,7 +158,7 @@ def test_config_and_condition_simulate_as_the_condition_does(files, capsys, tmp_
 
 def test_mujoco_warnings_go_to_the_reason_and_stderr_not_to_a_log_file(tmp_path) -> None:
     """MuJoCo's default handler appends its warnings to ./MUJOCO_LOG.TXT: a robot that blows up
-    (legal flags: a 0.1 s step and 100 N linear actuators) leaves no such file in the folder the
+    (legal flags: a 0.05 s step and 100 N linear actuators) leaves no such file in the folder the
     command runs in; the warning is in its reason and on stderr."""
     legs = {"type": "linear_actuator", "children": {"front": {"type": "brick"}}}
     body = {
@@ -171,7 +171,7 @@ def test_mujoco_warnings_go_to_the_reason_and_stderr_not_to_a_log_file(tmp_path)
     }
     (tmp_path / "robot.json").write_text(json.dumps(body))
     command = [sys.executable, "-m", "evomorph.cli", "simulate", "robot.json", "--random-brain"]
-    command += ["1", "--seconds", "5", "--timestep", "0.1", "--la-force", "100"]
+    command += ["1", "--seconds", "5", "--timestep", "0.05", "--la-force", "100"]
     proc = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout.splitlines()[0])

@@ -1,18 +1,54 @@
 """The ``evomorph`` command: parses arguments and calls the package; nothing else.
 
-Every subcommand exits with status 2 and one line on stderr for bad input and for a file that
-cannot be written (docs/failure_modes.md).
+Every subcommand exits with status 2 and one line on stderr for bad input (a bad flag too:
+every number a flag takes is held to the bounds of `evomorph.limits`, as the config key it
+stands for) and for a file that cannot be written (docs/failure_modes.md).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Callable, Sequence
 
+from evomorph import limits
 from evomorph.errors import InputError
+from evomorph.files import check_output_file, dumps_json
+
+
+def _number(bound: str | limits.Bound, *, integer: bool | None = None) -> Callable[[str], float]:
+    """An argparse type: a number within ``bound`` (an `evomorph.limits.BOUNDS` key, so a flag
+    obeys the bounds of the config key it stands for, or a `evomorph.limits.Bound`)."""
+    b = limits.BOUNDS[bound] if isinstance(bound, str) else bound
+    as_int = b.integer if integer is None else integer
+
+    def parse(text: str):
+        try:
+            value = int(text) if as_int else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not {'an integer' if as_int else 'a number'}"
+            ) from None
+        if not b.allows(value):
+            raise argparse.ArgumentTypeError(f"{text} is not allowed; allowed: {b.describe()}")
+        return value
+
+    parse.__name__ = "integer" if as_int else "number"
+    return parse
+
+
+#: Flags that take a count or an index: integers >= 1.
+_COUNT = _number(limits.Bound(key="count", integer=True, low=1))
+#: Random seeds: integers >= 0.
+_SEED = _number("seeds[*]")
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (``evomorph CMD: error: ...``), exit 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
 
 
 def _describe(args: argparse.Namespace) -> None:
@@ -20,7 +56,7 @@ def _describe(args: argparse.Namespace) -> None:
     from evomorph.body.grid import place
     from evomorph.body.tree import load_body
 
-    print(json.dumps(describe(place(load_body(args.body))).to_dict()))
+    print(dumps_json(describe(place(load_body(args.body))).to_dict()))
 
 
 def _draw(args: argparse.Namespace) -> None:
@@ -50,15 +86,29 @@ def _catalogue_from_args(args: argparse.Namespace):
     try:
         return DEFAULT_CATALOGUE.with_linear_actuator(**overrides)
     except ValueError as exc:
-        raise InputError(f"linear actuator: {exc}") from None
+        raise InputError(f"--la-*: {exc}") from None
+
+
+def _la_given(args: argparse.Namespace) -> list[str]:
+    return [
+        flag
+        for flag, value in (
+            ("--la-length", args.la_length),
+            ("--la-stroke", args.la_stroke),
+            ("--la-mass", args.la_mass),
+            ("--la-force", args.la_force),
+        )
+        if value is not None
+    ]
 
 
 def _add_catalogue_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("linear actuator overrides (default: the reference module)")
-    g.add_argument("--la-length", type=float, metavar="M", help="length, m")
-    g.add_argument("--la-stroke", type=float, metavar="M", help="stroke, m")
-    g.add_argument("--la-mass", type=float, metavar="KG", help="mass, kg")
-    g.add_argument("--la-force", type=float, metavar="N", help="force limit, N")
+    la = "conditions.*.linear_actuator"
+    g.add_argument("--la-length", type=_number(f"{la}.length_m"), metavar="M", help="length, m")
+    g.add_argument("--la-stroke", type=_number(f"{la}.stroke_m"), metavar="M", help="stroke, m")
+    g.add_argument("--la-mass", type=_number(f"{la}.mass_kg"), metavar="KG", help="mass, kg")
+    g.add_argument("--la-force", type=_number(f"{la}.force_n"), metavar="N", help="force limit, N")
 
 
 def _parse_run_arg(values: Sequence[str]):
@@ -79,6 +129,9 @@ def _aggregate(args: argparse.Namespace) -> None:
     from evomorph.analysis.aggregate import aggregate_runs
     from evomorph.analysis.io import write_csv_atomic
 
+    if args.out_runs == args.out_progression:
+        raise InputError(f"--out-runs and --out-progression are both {args.out_runs}")
+
     runs, progression = aggregate_runs([_parse_run_arg(v) for v in args.run])
     write_csv_atomic(runs, args.out_runs)
     write_csv_atomic(progression, args.out_progression)
@@ -87,11 +140,13 @@ def _aggregate(args: argparse.Namespace) -> None:
 def _stats(args: argparse.Namespace) -> None:
     from pathlib import Path
 
-    from evomorph.analysis.io import read_table
+    from evomorph.analysis.aggregate import read_aggregate_table
     from evomorph.analysis.stats import compare_conditions
     from evomorph.analysis.tables import TableSpec, write_stats_tables
 
     a, b = args.conditions
+    if a == b:
+        raise InputError(f"--conditions {a} {b}: compares a condition with itself; give two")
     spec = TableSpec(
         title=args.title or f"{a} vs. {b}",
         condition_a=a,
@@ -99,15 +154,15 @@ def _stats(args: argparse.Namespace) -> None:
         headline=args.headline,
         alpha=args.alpha,
     )
-    table = compare_conditions(read_table(args.runs), a, b)
+    table = compare_conditions(read_aggregate_table(args.runs, "runs"), a, b)
     write_stats_tables(
         table, spec, csv=Path(args.out_csv), markdown=Path(args.out_md), latex=Path(args.out_tex)
     )
 
 
 def _figures_progression(args: argparse.Namespace) -> None:
+    from evomorph.analysis.aggregate import read_aggregate_table
     from evomorph.analysis.figures import condition_palette, plot_progression
-    from evomorph.analysis.io import read_table
 
     measures = {
         "fitness": ("mean_fitness", "mean fitness"),
@@ -115,7 +170,7 @@ def _figures_progression(args: argparse.Namespace) -> None:
     }
     column, label = measures[args.measure]
     plot_progression(
-        read_table(args.progression),
+        read_aggregate_table(args.progression, "progression"),
         args.conditions,
         column,
         args.out,
@@ -131,8 +186,11 @@ def _compare_paper(args: argparse.Namespace) -> None:
     from evomorph.analysis.comparison import ComparisonSpec, compare_with_paper, write_comparison
     from evomorph.analysis.io import read_table
     from evomorph.analysis.paper import paper_results
+    from evomorph.analysis.stats import STATS_COLUMNS
 
     a, b = args.conditions
+    if a == b:
+        raise InputError(f"--conditions {a} {b}: compares a condition with itself; give two")
     paper = paper_results().experiment(args.paper) if args.paper else None
     spec = ComparisonSpec(
         title=args.title or f"{a} vs. {b}",
@@ -141,16 +199,20 @@ def _compare_paper(args: argparse.Namespace) -> None:
         alpha=args.alpha,
         paper=paper,
     )
-    comparison = compare_with_paper(read_table(args.stats), paper, alpha=args.alpha)
+    try:
+        stats = read_table(args.stats, STATS_COLUMNS)
+    except InputError as exc:
+        raise InputError(f"{exc}; expected a statistics table (evomorph stats --out-csv)") from None
+    comparison = compare_with_paper(stats, paper, alpha=args.alpha)
     write_comparison(comparison, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))
 
 
 def _figures_descriptor_progression(args: argparse.Namespace) -> None:
+    from evomorph.analysis.aggregate import read_aggregate_table
     from evomorph.analysis.figures import condition_palette, plot_descriptor_progression
-    from evomorph.analysis.io import read_table
 
     plot_descriptor_progression(
-        read_table(args.progression),
+        read_aggregate_table(args.progression, "progression"),
         args.conditions,
         args.out,
         title=args.title,
@@ -159,11 +221,11 @@ def _figures_descriptor_progression(args: argparse.Namespace) -> None:
 
 
 def _figures_descriptors(args: argparse.Namespace) -> None:
+    from evomorph.analysis.aggregate import read_aggregate_table
     from evomorph.analysis.figures import condition_palette, plot_descriptor_boxes
-    from evomorph.analysis.io import read_table
 
     plot_descriptor_boxes(
-        read_table(args.runs),
+        read_aggregate_table(args.runs, "runs"),
         args.conditions,
         args.out,
         title=args.title,
@@ -177,9 +239,9 @@ def _figures_best(args: argparse.Namespace) -> None:
     best = []
     for seed, path in args.best:
         try:
-            seed_number = int(seed)
-        except ValueError:
-            raise InputError(f"--best {seed} {path}: SEED must be an integer") from None
+            seed_number = _SEED(seed)
+        except argparse.ArgumentTypeError as exc:
+            raise InputError(f"--best {seed} {path}: SEED: {exc}") from None
         best.append(load_best(path, seed_number))
     plot_best_bodies(
         best, args.out, count=args.count, catalogue=_catalogue_from_args(args), ncols=args.ncols
@@ -242,7 +304,7 @@ def _add_analysis_parsers(sub) -> None:
     p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
     p.add_argument("--title", default="")
     p.add_argument("--headline", choices=["signed_rank", "rank_sum"], default="rank_sum")
-    p.add_argument("--alpha", type=float, default=0.05)
+    p.add_argument("--alpha", type=_number("analysis.alpha"), default=0.05)
     p.add_argument("--out-csv", required=True, metavar="TABLE.csv")
     p.add_argument("--out-md", required=True, metavar="TABLE.md")
     p.add_argument("--out-tex", required=True, metavar="TABLE.tex")
@@ -259,7 +321,7 @@ def _add_analysis_parsers(sub) -> None:
     )
     p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
     p.add_argument("--title", default="")
-    p.add_argument("--alpha", type=float, default=0.05)
+    p.add_argument("--alpha", type=_number("analysis.alpha"), default=0.05)
     p.add_argument("--out-csv", required=True, metavar="COMPARISON.csv")
     p.add_argument("--out-md", required=True, metavar="COMPARISON.md")
     p.set_defaults(func=_compare_paper)
@@ -306,8 +368,13 @@ def _add_analysis_parsers(sub) -> None:
         metavar=("SEED", "FINAL_POPULATION.json"),
         help="a run's final population (its fittest is drawn) or a robot JSON with 'fitness'",
     )
-    q.add_argument("--count", type=int, default=10, help="how many of the best runs")
-    q.add_argument("--ncols", type=int, default=5)
+    q.add_argument(
+        "--count",
+        type=_number("analysis.best_per_condition"),
+        default=10,
+        help="how many of the best runs",
+    )
+    q.add_argument("--ncols", type=_COUNT, default=5)
     _add_catalogue_args(q)
     q = figure("environments", "the terrains, hill-shaded", _figures_environments)
     q.add_argument(
@@ -327,12 +394,12 @@ def _add_analysis_parsers(sub) -> None:
     )
     q.add_argument("--out-md", required=True, metavar="TABLE.md")
     q.add_argument("--out-tex", required=True, metavar="TABLE.tex")
-    q.add_argument("--population-size", type=int, required=True)
-    q.add_argument("--offspring-size", type=int, required=True)
-    q.add_argument("--generations", type=int, required=True)
-    q.add_argument("--seconds", type=float, required=True)
-    q.add_argument("--runs", type=int, required=True, help="runs per condition")
-    q.add_argument("--target-angle-deg", type=float, required=True)
+    q.add_argument("--population-size", type=_number("evolution.population_size"), required=True)
+    q.add_argument("--offspring-size", type=_number("evolution.offspring_size"), required=True)
+    q.add_argument("--generations", type=_number("evolution.generations"), required=True)
+    q.add_argument("--seconds", type=_number("simulation.seconds"), required=True)
+    q.add_argument("--runs", type=_COUNT, required=True, help="runs per condition")
+    q.add_argument("--target-angle-deg", type=_number("simulation.target_angle_deg"), required=True)
     q.add_argument("--crossover", action=argparse.BooleanOptionalAction, default=True)
 
 
@@ -343,8 +410,6 @@ def _simulate(args: argparse.Namespace) -> None:
 
     from evomorph.sim.evaluator import Evaluator, load_robot
 
-    if args.threads < 1:
-        raise InputError(f"--threads must be >= 1, got {args.threads}")
     terrain, settings = _simulation_inputs(args)
     rng = None if args.random_brain is None else np.random.default_rng(args.random_brain)
     robots = [load_robot(path, rng=rng) for path in args.robots]
@@ -353,9 +418,9 @@ def _simulate(args: argparse.Namespace) -> None:
         results = evaluator.evaluate(robots)
     wall = time.perf_counter() - start
     for path, result in zip(args.robots, results, strict=True):
-        print(json.dumps({"robot": path, **result.to_dict()}))
+        print(dumps_json({"robot": path, **result.to_dict()}))
     print(
-        json.dumps(
+        dumps_json(
             {
                 "evaluations": len(results),
                 "wall_s": round(wall, 4),
@@ -375,8 +440,6 @@ def _evolve(args: argparse.Namespace) -> None:
     study = load_study_config(args.config)
     condition = study.condition(args.condition)
     threads = study.threads if args.threads is None else args.threads
-    if threads < 1:
-        raise InputError(f"--threads must be >= 1, got {threads}")
     settings = study.evolution_settings(condition.name, args.seed)
     terrain = (
         load_terrain(args.terrain) if args.terrain is not None else study.terrain_of(condition.name)
@@ -392,6 +455,20 @@ def _evolve(args: argparse.Namespace) -> None:
         out_dir=args.out,
         threads=threads,
     )
+
+
+def _check_config(args: argparse.Namespace) -> None:
+    from evomorph.config import load_study_config
+
+    study = load_study_config(args.config)
+    summary = {
+        "config": args.config,
+        "conditions": list(study.conditions),
+        "seeds": list(study.seeds),
+        "runs": len(study.conditions) * len(study.seeds),
+        "experiments": list(study.experiments),
+    }
+    print(dumps_json(summary))
 
 
 def _terrain(args: argparse.Namespace) -> None:
@@ -413,17 +490,12 @@ def _terrain(args: argparse.Namespace) -> None:
         )
         if value is not None
     ]
-    if args.kind == "reference" and given:
-        raise InputError(f"--kind reference (the study's hills mesh) takes no {', '.join(given)}")
-    for option, value in (
-        ("--size", args.size),
-        ("--roughness", args.roughness),
-        ("--disc-radius", args.disc_radius),
-    ):
-        if value is not None and not value >= 0:
-            raise InputError(f"{option} must be >= 0, got {value}")
-    if args.spacing is not None and not args.spacing > 0:
-        raise InputError(f"--spacing must be > 0, got {args.spacing}")
+    if args.kind != "rough" and given:
+        what = {"plain": "a flat plane", "reference": "the study's hills mesh"}[args.kind]
+        raise InputError(
+            f"--kind {args.kind} ({what}) takes no {', '.join(given)}; only --kind rough has "
+            "parameters"
+        )
     if args.kind == "plain":
         terrain = plain_terrain()
     elif args.kind == "reference":
@@ -431,9 +503,6 @@ def _terrain(args: argparse.Namespace) -> None:
     else:
         if args.seed is None:
             raise InputError("--seed is required for --kind rough")
-        for option, value in (("--size", args.size), ("--disc-radius", args.disc_radius)):
-            if value == 0:
-                raise InputError(f"{option} must be > 0 for --kind rough")
         optional = {
             "size_m": args.size,
             "roughness": args.roughness,
@@ -443,7 +512,7 @@ def _terrain(args: argparse.Namespace) -> None:
         terrain = rough_terrain(
             seed=args.seed, **{k: v for k, v in optional.items() if v is not None}
         )
-    print(json.dumps(save_terrain(terrain, args.out)))
+    print(dumps_json(save_terrain(terrain, args.out)))
 
 
 # --- render and view (MuJoCo's renderer, headless; docs/rendering.md) -------------------------
@@ -452,7 +521,8 @@ def _terrain(args: argparse.Namespace) -> None:
 def _simulation_inputs(args: argparse.Namespace):
     """(terrain, simulation settings) of ``simulate``, ``render`` and ``view``: from
     --config/--condition (exactly as that condition's runs were simulated) or the defaults with
-    --la-* overrides; then --terrain, --seconds and --timestep where given."""
+    --la-* overrides; then --terrain, --seconds and --timestep where given. The settings are
+    checked (rates against the time step, memory) before the terrain is built."""
     import dataclasses
 
     from evomorph.sim.evaluator import SimulationSettings
@@ -460,24 +530,37 @@ def _simulation_inputs(args: argparse.Namespace):
 
     if (args.config is None) != (args.condition is None):
         raise InputError("--config and --condition go together")
+    study = condition = None
     if args.config is not None:
         from evomorph.config import load_study_config
 
+        if _la_given(args):
+            raise InputError(
+                f"{', '.join(_la_given(args))}: not with --config, whose condition sets the "
+                "linear actuator (conditions.NAME.linear_actuator)"
+            )
         study = load_study_config(args.config)
         condition = study.condition(args.condition).name
         settings = study.simulation_settings(condition)
-        terrain = (
-            study.terrain_of(condition)
-            if args.terrain is None
-            else terrain_from_argument(args.terrain)
-        )
     else:
         settings = SimulationSettings(catalogue=_catalogue_from_args(args))
-        terrain = terrain_from_argument(args.terrain or "plain")
-    if args.seconds is not None:
-        settings = dataclasses.replace(settings, seconds=args.seconds)
-    if getattr(args, "timestep", None) is not None:
-        settings = dataclasses.replace(settings, timestep_s=args.timestep)
+    flags = {"seconds": args.seconds, "timestep_s": getattr(args, "timestep", None)}
+    given = {k: v for k, v in flags.items() if v is not None}
+    if given:
+        try:
+            settings = dataclasses.replace(settings, **given)
+        except InputError as exc:
+            names = {"seconds": "--seconds", "timestep_s": "--timestep"}
+            shown = " ".join(f"{names[k]} {v:g}" for k, v in given.items())
+            raise InputError(f"{shown}: {exc}") from None
+    if getattr(args, "fps", None) is not None:  # render: the frames' schedule too
+        settings.check_memory(frame_hz=args.fps)
+    if args.terrain is not None:
+        terrain = terrain_from_argument(args.terrain)
+    elif study is not None:
+        terrain = study.terrain_of(condition)
+    else:
+        terrain = terrain_from_argument("plain")
     return terrain, settings
 
 
@@ -532,7 +615,7 @@ def _render(args: argparse.Namespace) -> None:
             "robots": [r.source for r in chosen],
             "fitness": [res.to_dict()["fitness"] for res in results],
         }
-        print(json.dumps(summary))
+        print(dumps_json(summary))
         return
     if not 1 <= args.rank <= len(ranked):
         raise InputError(f"--rank must be 1 … {len(ranked)} (the robots given), got {args.rank}")
@@ -540,14 +623,14 @@ def _render(args: argparse.Namespace) -> None:
     view = render.View(width=width, height=height, fps=args.fps)
     if suffix == ".mp4":
         result = render.render_video(chosen.robot, terrain, out, settings=settings, view=view)
-        print(json.dumps({"robot": chosen.source, **result.to_dict()}))
+        print(dumps_json({"robot": chosen.source, **result.to_dict()}))
         if not result.evaluation.valid:
             print(f"evomorph render: warning: {result.evaluation.reason}", file=sys.stderr)
     else:
         path = render.render_still(
             chosen.robot, terrain, out, settings=settings, view=view, label=_robot_label(chosen)
         )
-        print(json.dumps({"robot": chosen.source, "out": str(path)}))
+        print(dumps_json({"robot": chosen.source, "out": str(path)}))
 
 
 def _view(args: argparse.Namespace) -> None:
@@ -560,10 +643,10 @@ def _view(args: argparse.Namespace) -> None:
     ranked = render.load_ranked_robots([args.robot])
     result = render.view_robot(ranked[0].robot, terrain, settings=settings)
     if result is not None:
-        print(json.dumps({"robot": args.robot, **result.to_dict()}))
+        print(dumps_json({"robot": args.robot, **result.to_dict()}))
 
 
-class _IntermixedParser(argparse.ArgumentParser):
+class _IntermixedParser(_Parser):
     """A subcommand parser whose positionals may come after options (``ROBOT --size WxH OUT``)."""
 
     _mixing = False
@@ -590,7 +673,9 @@ def _add_render_parsers(sub) -> None:
         )
         q.add_argument("--config", metavar="CONFIG.yaml", help="simulate as this study does")
         q.add_argument("--condition", metavar="NAME", help="... for this condition")
-        q.add_argument("--seconds", type=float, default=None, help="simulated seconds (30)")
+        q.add_argument(
+            "--seconds", type=_number("simulation.seconds"), help="simulated seconds (30)"
+        )
         _add_catalogue_args(q)
 
     p = sub.add_parser(
@@ -602,13 +687,18 @@ def _add_render_parsers(sub) -> None:
     p.__class__ = _IntermixedParser
     p.add_argument("paths", nargs="*", metavar="ROBOT.json ... OUT.mp4|OUT.png")
     common(p)
-    p.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
-    p.add_argument("--size", default="640x480", metavar="WxH", help="frame size (640x480)")
-    p.add_argument("--rank", type=int, default=1, help="render the K-th fittest robot given (1)")
     p.add_argument(
-        "--sheet", type=int, default=None, metavar="N", help="contact sheet: N stills per robot"
+        "--fps",
+        type=_number(limits.Bound(key="fps", low=0, open_low=True, high=240, unit="Hz")),
+        default=30.0,
+        help="frames per second (30; at most 240)",
     )
-    p.add_argument("--top", type=int, default=None, help="contact sheet of the N fittest (all)")
+    p.add_argument("--size", default="640x480", metavar="WxH", help="frame size (640x480)")
+    p.add_argument("--rank", type=_COUNT, default=1, help="render the K-th fittest robot given (1)")
+    p.add_argument(
+        "--sheet", type=_COUNT, default=None, metavar="N", help="contact sheet: N stills per robot"
+    )
+    p.add_argument("--top", type=_COUNT, default=None, help="contact sheet of the N fittest (all)")
     p.add_argument(
         "--check-gl", action="store_true", help="print the GL backend that works, or fail"
     )
@@ -621,7 +711,7 @@ def _add_render_parsers(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="evomorph",
         description="Evolve modular robots (CPPN-NEAT), simulate them in MuJoCo, compare bodies.",
     )
@@ -645,12 +735,24 @@ def build_parser() -> argparse.ArgumentParser:
         required=True,
         help="plain; reference: the study's hills mesh; rough: the procedural field",
     )
-    p.add_argument("--size", type=float, help="rough: side of the square field (m; default 8)")
-    p.add_argument("--roughness", type=float, help="rough: height scale (default 1.0)")
-    p.add_argument("--seed", type=int, help="rough: generator seed (required)")
-    p.add_argument("--spacing", type=float, help="rough: grid step (m), <= 0.125 (default)")
     p.add_argument(
-        "--disc-radius", type=float, help="rough: radius of the rough disc (m; default 3.3)"
+        "--size",
+        type=_number("terrains.*.size_m"),
+        help="rough: side of the square field (m; default 8)",
+    )
+    p.add_argument(
+        "--roughness", type=_number("terrains.*.roughness"), help="rough: height scale (1.0)"
+    )
+    p.add_argument("--seed", type=_number("terrains.*.seed"), help="rough: generator seed")
+    p.add_argument(
+        "--spacing",
+        type=_number("terrains.*.spacing_m"),
+        help="rough: grid step (m), 0.01 ... 0.125 (default)",
+    )
+    p.add_argument(
+        "--disc-radius",
+        type=_number("terrains.*.disc_radius_m"),
+        help="rough: radius of the rough disc (m; default 3.3)",
     )
     p.add_argument("out", metavar="OUT.npz")
     p.set_defaults(func=_terrain)
@@ -665,8 +767,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="'plain', 'reference' or a terrain .npz (default: the condition's with --config, "
         "else plain)",
     )
-    p.add_argument("--seconds", type=float, default=None, help="simulated seconds (default 30)")
-    p.add_argument("--timestep", type=float, default=None, help="physics step in s")
+    p.add_argument(
+        "--seconds", type=_number("simulation.seconds"), help="simulated seconds (default 30)"
+    )
+    p.add_argument("--timestep", type=_number("simulation.timestep_s"), help="physics step in s")
     p.add_argument(
         "--config", default=None, metavar="CONFIG.yaml", help="simulate as this study does..."
     )
@@ -676,13 +780,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_catalogue_args(p)
     p.add_argument(
         "--threads",
-        type=int,
+        type=_number("threads"),
         default=1,
         help="worker processes (default 1); results do not depend on it",
     )
     p.add_argument(
         "--random-brain",
-        type=int,
+        type=_SEED,
         default=None,
         metavar="SEED",
         help="draw CPG weights for robots without a brain from this seed",
@@ -694,12 +798,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--config", required=True, metavar="CONFIG.yaml")
     p.add_argument("--condition", required=True, metavar="NAME")
-    p.add_argument("--seed", type=int, required=True, metavar="N")
+    p.add_argument("--seed", type=_SEED, required=True, metavar="N")
     p.add_argument(
         "--out", required=True, metavar="DIR", help="run directory (resumes if it has a state)"
     )
     p.add_argument(
-        "--threads", type=int, default=None, help="worker processes (default: the config's threads)"
+        "--threads",
+        type=_number("threads"),
+        default=None,
+        help="worker processes (default: the config's threads)",
     )
     p.add_argument(
         "--terrain",
@@ -709,10 +816,35 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_evolve)
 
+    p = sub.add_parser(
+        "check-config",
+        help="check a study config as the workflow does (strict YAML, every check a job would "
+        "make) and print a summary",
+    )
+    p.add_argument("config", metavar="CONFIG.yaml")
+    p.set_defaults(func=_check_config)
+
     _add_analysis_parsers(sub)
     _add_render_parsers(sub)
 
     return parser
+
+
+#: The arguments that name output files (``evolve --out`` is a folder).
+_OUTPUT_ARGS = ("out", "out_runs", "out_progression", "out_csv", "out_md", "out_tex")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Before any work: no output file may be an existing folder."""
+    if args.command == "evolve":
+        return
+    outputs = [getattr(args, name, None) for name in _OUTPUT_ARGS]
+    if args.command == "render" and len(args.paths) >= 2:
+        outputs.append(args.paths[-1])
+    for out in outputs:
+        for path in out if isinstance(out, list) else [out]:
+            if path is not None:
+                check_output_file(path)
 
 
 def _one_line(text: str) -> str:
@@ -724,10 +856,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     read-only folder), end with exit status 2 and one line on stderr naming the file; an
     interrupt (Ctrl-C) with status 130."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help (0), or a bad flag (2, its one line already printed)
+        return exc.code if isinstance(exc.code, int) else 2
     func: Callable[[argparse.Namespace], int | None] = args.func
     prefix = f"evomorph {args.command}: error:"
     try:
+        _check_outputs(args)
         return int(func(args) or 0)
     except InputError as exc:
         print(f"{prefix} {_one_line(str(exc))}", file=sys.stderr)

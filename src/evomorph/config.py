@@ -2,13 +2,17 @@
 types and values rejected with the key named) and turned into typed, frozen dataclasses.
 
 The same schema (``schemas/config.schema.yaml``, linked from ``workflow/schemas/``) is what
-the Snakemake workflow validates with, so the CLI and the workflow read a config alike.
+the Snakemake workflow validates with, so the CLI and the workflow read a config alike. A
+config is read strictly (a key given twice, a non-finite number or a non-UTF-8 file is an
+error), and loading it runs every check that a job of the study would make (the terrains'
+grids, the simulation's rates and memory, each run's settings), so that a bad value stops the
+study before its first job.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -16,10 +20,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import jsonschema
-import yaml
 
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.errors import InputError
+from evomorph.files import parse_yaml, read_text
 
 if TYPE_CHECKING:
     from evomorph.evolution.settings import EvolutionSettings
@@ -31,7 +35,7 @@ if TYPE_CHECKING:
 def config_schema() -> dict[str, Any]:
     """The JSON Schema of a study config."""
     text = resources.files("evomorph").joinpath("schemas/config.schema.yaml").read_text()
-    return yaml.safe_load(text)
+    return parse_yaml(text, source="schemas/config.schema.yaml")
 
 
 def _with_defaults(validator_class: type) -> type:
@@ -49,18 +53,51 @@ def _with_defaults(validator_class: type) -> type:
     return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
 
 
-def _where(error: jsonschema.ValidationError) -> str:
-    parts = []
-    for p in error.absolute_path:
+def _key_path(path: Any) -> str:
+    parts: list[str] = []
+    for p in path:
         parts.append(f"[{p}]" if isinstance(p, int) else ("." if parts else "") + str(p))
     return "".join(parts) or "the config"
+
+
+def _where(error: jsonschema.ValidationError) -> str:
+    return _key_path(error.absolute_path)
+
+
+def _check_plain_data(data: Any, path: tuple[Any, ...] = ()) -> None:
+    """`InputError` for a non-finite number or a key that is not a string, anywhere in
+    ``data`` (JSON Schema lets NaN through every bound, since NaN compares false)."""
+    if isinstance(data, float) and not math.isfinite(data):
+        raise InputError(
+            f"config key {_key_path(path)}: {data!r} is not allowed; numbers must be finite"
+        )
+    if isinstance(data, Mapping):
+        for key, value in data.items():
+            if not isinstance(key, str):
+                raise InputError(
+                    f"config key {_key_path((*path, repr(key)))}: keys must be names (strings)"
+                )
+            _check_plain_data(value, (*path, key))
+    elif isinstance(data, list | tuple):
+        for i, value in enumerate(data):
+            _check_plain_data(value, (*path, i))
+
+
+def _plain_copy(data: Any) -> Any:
+    """A deep copy of ``data`` with every mapping a dict and every sequence a list."""
+    if isinstance(data, Mapping):
+        return {key: _plain_copy(value) for key, value in data.items()}
+    if isinstance(data, list | tuple):
+        return [_plain_copy(value) for value in data]
+    return data
 
 
 def validate_config(data: Any) -> dict[str, Any]:
     """A copy of ``data`` with defaults filled in; `InputError` naming the first bad key."""
     if not isinstance(data, Mapping):
         raise InputError("the config must be a mapping of keys to values")
-    instance = yaml.safe_load(yaml.safe_dump(dict(data)))
+    _check_plain_data(data)
+    instance = _plain_copy(data)
     schema = config_schema()
     validator = _with_defaults(jsonschema.validators.validator_for(schema))(schema)
     errors = sorted(validator.iter_errors(instance), key=lambda e: list(e.absolute_path))
@@ -70,8 +107,9 @@ def validate_config(data: Any) -> dict[str, Any]:
             message = error.message.replace("Additional properties are not allowed", "unknown key")
         elif error.validator == "unevaluatedProperties":
             message = error.message.replace("Unevaluated properties are not allowed", "unknown key")
-            if isinstance(error.instance, dict) and error.instance.get("kind") == "reference":
-                message += "; kind 'reference' (the study's hills mesh) takes no other key"
+            kind = error.instance.get("kind") if isinstance(error.instance, dict) else None
+            if kind in ("plain", "reference"):
+                message += f"; kind {kind!r} takes no other key (only 'rough' has parameters)"
         else:
             message = error.message
         raise InputError(f"config key {_where(error)}: {message}")
@@ -91,6 +129,20 @@ class TerrainConfig:
     spacing_m: float | None = None
     seed: int | None = None
     disc_radius_m: float | None = None
+
+    def check(self) -> None:
+        """Every check of `build` without building (a rough grid must fit in memory, its size
+        be a multiple of its spacing); `InputError` naming the parameter."""
+        if self.kind == "rough":
+            from evomorph.sim.terrain import check_rough_parameters
+
+            check_rough_parameters(
+                size_m=self.size_m,
+                roughness=self.roughness,
+                seed=self.seed,
+                spacing_m=self.spacing_m,
+                disc_radius_m=self.disc_radius_m,
+            )
 
     def build(self) -> Terrain:
         """The terrain this entry describes (a rough one is generated from its seed)."""
@@ -273,6 +325,11 @@ def study_config_from_dict(data: Any) -> StudyConfig:
     conditions); `InputError` naming the key."""
     cfg = validate_config(data)
     terrains = {name: TerrainConfig(name=name, **t) for name, t in cfg["terrains"].items()}
+    for name, terrain in terrains.items():
+        try:
+            terrain.check()
+        except InputError as exc:
+            raise InputError(f"config key terrains.{name}: {exc}") from None
     conditions = {}
     for name, c in cfg["conditions"].items():
         if c["terrain"] not in terrains:
@@ -317,7 +374,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             paper=e.get("paper"),
         )
     ev, sim, an = cfg["evolution"], cfg["simulation"], cfg["analysis"]
-    return StudyConfig(
+    study = StudyConfig(
         seeds=tuple(cfg["seeds"]),
         threads=cfg["threads"],
         evolution=EvolutionConfig(
@@ -342,17 +399,61 @@ def study_config_from_dict(data: Any) -> StudyConfig:
         experiments=experiments,
         analysis=AnalysisConfig(**an),
     )
+    _check_runs(study)
+    return study
+
+
+def _check_runs(study: StudyConfig) -> None:
+    """Build every run's settings once, as its job will (simulation rates against the time
+    step, the memory of an episode, the EA's bounds), so that a bad value stops the study
+    before its first job; `InputError` naming the config section."""
+    for name in study.conditions:
+        try:
+            study.simulation_settings(name)
+        except InputError as exc:
+            raise InputError(f"config key simulation: {exc}") from None
+        for seed in study.seeds:
+            try:
+                study.evolution_settings(name, seed)
+            except InputError as exc:
+                raise InputError(f"config key evolution: {exc}") from None
+
+
+def typed_config_overrides(parsed: Mapping[str, Any], config_args: Sequence[str]) -> dict[str, Any]:
+    """Snakemake's ``--config KEY=VALUE`` overrides with YAML's types: Snakemake reads a value
+    that is not a plain number or boolean with YAML's base loader, so every scalar inside a
+    mapping or list arrives as a string (``analysis='{alpha: 0.01}'`` gives ``'0.01'``). Such
+    a value (``parsed[KEY]`` a string, list or mapping) is read again from its text
+    (``config_args``, "KEY=VALUE") strictly (`evomorph.files.parse_yaml`); numbers and
+    booleans stay as Snakemake read them."""
+    out: dict[str, Any] = {}
+    for entry in config_args:
+        key, sep, text = entry.partition("=")
+        if not sep or key not in parsed:
+            continue
+        value = parsed[key]
+        if isinstance(value, str | list | Mapping):
+            value = parse_yaml(text, source=f"--config {key}") if text else None
+        out[key] = value
+    return out
+
+
+def merge_config(config: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """``config`` with ``overrides`` merged in as Snakemake merges ``--config``: mappings key by
+    key, anything else replaced."""
+    for key, value in overrides.items():
+        if isinstance(value, Mapping) and isinstance(config.get(key), Mapping):
+            config[key] = merge_config(dict(config[key]), value)
+        else:
+            config[key] = value
+    return config
 
 
 def load_study_config(path: str | Path) -> StudyConfig:
-    """Read, validate and type a YAML config file; errors name the file and the key."""
+    """Read (strictly: UTF-8, every key once), validate and type a YAML config file; errors
+    name the file and the key, or the line and column of a YAML syntax error."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read config: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path}: malformed YAML: {exc}") from None
+    data = parse_yaml(read_text(path), source=path)
     try:
         return study_config_from_dict(data)
     except InputError as exc:

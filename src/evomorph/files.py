@@ -1,14 +1,16 @@
 """Files: atomic output (everything evomorph writes goes to a temporary file in the target's
 folder first and is renamed onto the target only when complete, so that an interrupted job
 never leaves a truncated output that looks finished; a write that fails, e.g. on a full disk,
-is a `WriteError` naming the path), JSON input whose errors name the file, and an exclusive
-lock on a folder."""
+is a `WriteError` naming the path), strict JSON and YAML input whose errors name the file
+(UTF-8 only; duplicate keys and non-finite numbers rejected), standard JSON output, and an
+exclusive lock on a folder."""
 
 from __future__ import annotations
 
 import errno
 import glob
 import json
+import math
 import os
 import re
 import tempfile
@@ -16,6 +18,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
+
+import yaml
 
 from evomorph.errors import InputError, WriteError
 
@@ -26,32 +30,145 @@ except ImportError:  # not POSIX: no locking
 
 
 def read_text(path: str | Path, *, error: type[InputError] = InputError) -> str:
-    """The text of the file ``path``; ``error`` naming the file if it cannot be read."""
+    """The UTF-8 text of the file ``path``; ``error`` naming the file if it cannot be read, is
+    a folder, or is not UTF-8 (binary, latin-1, UTF-16)."""
     p = Path(path)
     try:
-        return p.read_text()
+        data = p.read_bytes()
+    except IsADirectoryError:
+        raise error(f"{p}: is a folder, not a file") from None
     except OSError as exc:
         raise error(f"{p}: cannot read: {exc.strerror}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{p}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+            "give a UTF-8 text file"
+        ) from None
+
+
+class _StrictJsonError(ValueError):
+    """A JSON text that the standard allows to parse but evomorph refuses."""
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _StrictJsonError(f"duplicate key {key!r} in one object")
+        out[key] = value
+    return out
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise _StrictJsonError(f"the number {text} is out of range (not a finite double)")
+    return value
+
+
+def _no_constant(name: str) -> Any:
+    raise _StrictJsonError(f"{name} is not a JSON number (not standard JSON)")
 
 
 def parse_json(text: str, *, error: type[InputError] = InputError) -> Any:
-    """The decoded JSON ``text``; ``error`` ("malformed JSON: ...") if it is not JSON."""
+    """The decoded JSON ``text``; ``error`` ("malformed JSON: ...") if it is not JSON, has a
+    duplicate key in an object, or a non-finite number (NaN, Infinity, 1e999)."""
     try:
-        return json.loads(text)
+        return json.loads(
+            text,
+            object_pairs_hook=_unique_keys,
+            parse_float=_finite_float,
+            parse_constant=_no_constant,
+        )
+    except _StrictJsonError as exc:
+        raise error(f"malformed JSON: {exc}") from None
     except json.JSONDecodeError as exc:
         raise error(f"malformed JSON: {exc}") from None
     except RecursionError:
         raise error("malformed JSON: nested too deeply") from None
 
 
-def read_json(path: str | Path) -> Any:
-    """The decoded JSON of the file ``path``; `InputError` naming the file if it cannot be
-    read or is not JSON."""
-    text = read_text(path)
+def read_json(path: str | Path, *, error: type[InputError] = InputError) -> Any:
+    """The decoded JSON of the file ``path`` (`parse_json`); ``error`` naming the file if it
+    cannot be read or is not strict JSON."""
+    text = read_text(path, error=error)
     try:
-        return parse_json(text)
+        return parse_json(text, error=error)
     except InputError as exc:
-        raise InputError(f"{Path(path)}: {exc}") from None
+        raise error(f"{Path(path)}: {exc}") from None
+
+
+def dumps_json(data: Any, **kwargs: Any) -> str:
+    """``data`` as standard JSON (never NaN or Infinity: a non-finite number is a bug)."""
+    return json.dumps(data, allow_nan=False, **kwargs)
+
+
+class _StrictYamlLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key given twice in one mapping."""
+
+
+def _unique_mapping(loader: _StrictYamlLoader, node: yaml.MappingNode, deep: bool = False):
+    first: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            seen = key in first
+        except TypeError:  # an unhashable key: the safe constructor says so below
+            continue
+        if seen:
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"duplicate key {key!r} (first given on line {first[key] + 1})",
+                key_node.start_mark,
+            )
+        first[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictYamlLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
+def yaml_error_text(exc: yaml.YAMLError) -> str:
+    """One line for a YAML error: "line L, column C: what" where the parser knows the place."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None)
+    if problem is None:
+        return " ".join(str(exc).split())
+    context = getattr(exc, "context", None)
+    what = f"{problem} ({context})" if context else problem
+    if mark is None:
+        return what
+    return f"line {mark.line + 1}, column {mark.column + 1}: {what}"
+
+
+def parse_yaml(text: str, *, source: str | Path, error: type[InputError] = InputError) -> Any:
+    """The decoded YAML ``text`` (safe types only); ``error`` naming ``source``, the line and
+    the column on a syntax error or a key given twice in one mapping."""
+    try:
+        return yaml.load(text, Loader=_StrictYamlLoader)
+    except yaml.YAMLError as exc:
+        raise error(f"{source}: malformed YAML: {yaml_error_text(exc)}") from None
+    except RecursionError:
+        raise error(f"{source}: malformed YAML: nested too deeply") from None
+
+
+def read_yaml(path: str | Path, *, error: type[InputError] = InputError) -> Any:
+    """The decoded YAML of the file ``path`` (`parse_yaml`); errors name the file."""
+    return parse_yaml(read_text(path, error=error), source=Path(path), error=error)
+
+
+def check_output_file(path: str | Path) -> Path:
+    """``path`` as a `Path`; `InputError` if it is an existing folder (an output must be a
+    file), checked before any work starts."""
+    out = Path(path)
+    if out.is_dir():
+        raise InputError(f"{out}: is a folder; the output must be a file path")
+    return out
 
 
 def write_error(path: str | Path, exc: OSError) -> WriteError:
@@ -61,7 +178,7 @@ def write_error(path: str | Path, exc: OSError) -> WriteError:
 
 
 def _target(path: str | Path, make_parents: bool) -> Path:
-    out = Path(path)
+    out = check_output_file(path)
     if make_parents:
         try:
             out.parent.mkdir(parents=True, exist_ok=True)

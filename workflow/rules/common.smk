@@ -8,10 +8,13 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
-from evomorph.config import study_config_from_dict
+from evomorph.config import merge_config, study_config_from_dict, typed_config_overrides
 from evomorph.errors import InputError
+from evomorph.files import read_yaml
 
 SCHEMA = "workflow/schemas/config.schema.yaml"
+#: The study file read when no --configfile is given.
+DEFAULT_CONFIG = "config/config.yaml"
 RESULTS = "results"
 RUN_DIR = "results/runs/{condition}/seed_{seed}"
 RUN_FILES = (
@@ -32,9 +35,29 @@ wildcard_constraints:
     seed="[0-9]+",
 
 
+def check_study_file(path):
+    """Read a study file with evomorph's strict reader, which Snakemake's own does not do: a
+    key given twice (Snakemake keeps the last) or a YAML syntax error stops the workflow with
+    the file, the line and the column."""
+    try:
+        read_yaml(path)
+    except InputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+
+
 def load_study(cfg):
-    """Validate the config (filling the schema's defaults into it) and build the typed study;
-    a wrong key, type or value stops the workflow with a message naming the key."""
+    """Check the study files strictly, give the --config overrides YAML's types, validate the
+    config (filling the schema's defaults into it) and build the typed study, which runs every
+    check a job would make; a wrong key, type or value stops the workflow before any job
+    with a message naming the key."""
+    for path in workflow.config_settings.configfiles:
+        check_study_file(path)
+    settings = workflow.config_settings
+    try:
+        overrides = typed_config_overrides(settings.config, settings.config_args or ())
+    except InputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+    merge_config(cfg, overrides)
     try:
         validate(cfg, SCHEMA, set_default=True)
         return study_config_from_dict(cfg)
@@ -48,11 +71,13 @@ def load_study(cfg):
 
 
 def evolve_config_file():
-    """The YAML file that the evolve jobs read (the study file given, else the default)."""
+    """The YAML file that the evolve jobs read (the study file given, else the default).
+    A job reads the sections that decide a run's result from that file, so they cannot come
+    from --config or a second --configfile (``seeds`` can: a job gets its seed from the
+    command line)."""
     given = workflow.config_settings.configfiles
     overrides = set(workflow.config_settings.config or {})
     relevant = overrides & {
-        "seeds",
         "evolution",
         "simulation",
         "terrains",
@@ -64,7 +89,7 @@ def evolve_config_file():
             f"{', '.join(sorted(relevant)) or 'every key'} into it (not --config)"
         )
     # Relative to the working directory, so that moving the project changes no params.
-    return os.path.relpath(given[0]) if given else "config/config.yaml"
+    return os.path.relpath(given[0]) if given else DEFAULT_CONFIG
 
 
 def seeds():

@@ -59,12 +59,69 @@ def _summaries(history: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _check_numeric(frame: pd.DataFrame, columns: Sequence[str], path: str | Path) -> None:
+    for name in columns:
+        column = frame[name]
+        if not pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
+            raise InputError(f"{path}: column {name} must hold numbers, not {column.dtype} values")
+
+
+def _check_integers(frame: pd.DataFrame, columns: Sequence[str], path: str | Path) -> None:
+    for name in columns:
+        column = frame[name]
+        if not pd.api.types.is_integer_dtype(column) or pd.api.types.is_bool_dtype(column):
+            raise InputError(f"{path}: column {name} must hold integers, not {column.dtype} values")
+        if (column < 0).any():
+            raise InputError(f"{path}: column {name} must be >= 0, got {int(column.min())}")
+
+
 def load_history(path: str | Path) -> pd.DataFrame:
-    """A run's history table, checked for the contract's columns and at least one row."""
+    """A run's history table, checked for the contract's columns, integer generations and ids
+    (>= 0), numeric measures, and at least one row."""
     history = read_table(path, HISTORY_COLUMNS)
     if history.empty:
         raise InputError(f"{path}: the history has no rows")
+    _check_integers(history, ("generation", "id"), path)
+    _check_numeric(history, ("fitness", *DESCRIPTOR_NAMES, *COUNT_NAMES), path)
     return history
+
+
+#: What each aggregate table is and where it comes from, for messages.
+TABLE_KINDS = {
+    "runs": "a runs table (one row per run: evomorph aggregate --out-runs)",
+    "progression": "a progression table (a row per run and generation: evomorph aggregate "
+    "--out-progression)",
+}
+
+
+def read_aggregate_table(path: str | Path, kind: str) -> pd.DataFrame:
+    """An aggregate table of ``kind`` ("runs" or "progression"), checked: its columns, integer
+    keys, numeric measures, and one row per run (runs) or each run's generations 0 … last
+    (progression); `InputError` naming the file and the kind expected."""
+    expected = TABLE_KINDS[kind]
+    columns = (*RUN_KEYS, "generation", "population", "invalid", "mean_fitness")
+    try:
+        frame = read_table(path, (*columns, *DESCRIPTOR_NAMES, *COUNT_NAMES))
+    except InputError as exc:
+        raise InputError(f"{exc}; expected {expected}") from None
+    if frame.empty:
+        raise InputError(f"{path}: no rows; expected {expected}")
+    _check_integers(frame, ("seed", "seed_index", "generation", "population", "invalid"), path)
+    _check_numeric(frame, ("mean_fitness", *DESCRIPTOR_NAMES, *COUNT_NAMES), path)
+    per_run = frame.groupby(["condition", "seed_index"], sort=False)["generation"]
+    if kind == "runs" and (per_run.size() > 1).any():
+        raise InputError(
+            f"{path}: several rows for one run (a progression table?); expected {expected}"
+        )
+    if kind == "progression":
+        for (condition, index), generations in per_run:
+            if sorted(generations) != list(range(len(generations))):
+                raise InputError(
+                    f"{path}: run {condition} seed index {index} does not have the "
+                    f"generations 0 … {len(generations) - 1} once each (a runs table?); "
+                    f"expected {expected}"
+                )
+    return frame
 
 
 def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -73,12 +130,32 @@ def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataF
     if not sources:
         raise InputError("no runs to aggregate")
     seen: set[tuple[str, int]] = set()
+    indices: set[tuple[str, int]] = set()
+    files: dict[Path, RunSource] = {}
     runs, progressions = [], []
     for source in sources:
+        name = f"run {source.condition} seed {source.seed}"
+        for what, value in (("seed", source.seed), ("seed index", source.seed_index)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise InputError(f"{name}: the {what} must be an integer >= 0, got {value!r}")
         key = (source.condition, source.seed)
         if key in seen:
-            raise InputError(f"run {source.condition} seed {source.seed} is listed twice")
+            raise InputError(f"{name} is listed twice")
         seen.add(key)
+        if (source.condition, source.seed_index) in indices:
+            raise InputError(
+                f"{name}: condition {source.condition} has two runs with seed index "
+                f"{source.seed_index}"
+            )
+        indices.add((source.condition, source.seed_index))
+        resolved = Path(source.history).resolve()
+        if resolved in files:
+            other = files[resolved]
+            raise InputError(
+                f"{source.history}: listed for two runs ({other.condition} seed {other.seed} "
+                f"and {source.condition} seed {source.seed}); each run has its own history"
+            )
+        files[resolved] = source
         per_generation = _summaries(load_history(source.history))
         keys = {"condition": source.condition, "seed": source.seed, "seed_index": source.seed_index}
         progressions.append(per_generation.assign(**keys))

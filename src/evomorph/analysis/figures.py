@@ -13,6 +13,7 @@ Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's s
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +31,7 @@ from evomorph.body.drawing import FIGURE_FORMATS, draw_bodies, draw_body, save_f
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
+from evomorph.files import read_json
 
 DPI = 200
 
@@ -234,8 +236,12 @@ class BestRun:
 
 
 def _finite_fitness(value: object, where: str) -> float:
+    """A recorded fitness; null (an invalid individual, as final_population.json writes it)
+    is −inf."""
+    if value is None:
+        return -math.inf
     if not isinstance(value, int | float) or isinstance(value, bool):
-        raise InputError(f"{where}: 'fitness' must be a number, got {value!r}")
+        raise InputError(f"{where}: 'fitness' must be a number or null, got {value!r}")
     return float(value)
 
 
@@ -244,12 +250,7 @@ def load_best(path: str | Path, seed: int) -> BestRun:
     (``{"individuals": [{"body", "fitness", "id", ...}]}``; ties: the lower id), or a robot JSON
     with a ``fitness`` key (``{"body": ..., "brain": ..., "fitness": ...}``)."""
     p = Path(path)
-    try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{p}: no such file") from None
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{p}: cannot read: {exc}") from None
+    data = read_json(p)
     if isinstance(data, dict) and "individuals" in data:
         individuals = data["individuals"]
         if not isinstance(individuals, list) or not individuals:

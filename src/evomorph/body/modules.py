@@ -13,6 +13,9 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
+from evomorph import limits
+from evomorph.errors import InputError
+
 
 class ModuleType(StrEnum):
     """The four module types, spelled as in the body JSON."""
@@ -130,13 +133,24 @@ class LinearActuatorSpec:
         max_force_n: float | None = None,
     ) -> LinearActuatorSpec:
         """A variant (e.g. the 10 cm LA of the paper's future work): the frame and rod scale with
-        the length, the mass is split between frame and rod in the reference ratio."""
+        the length, the mass is split between frame and rod in the reference ratio. Bounds:
+        `evomorph.limits` (a stroke of at most the length); `InputError` otherwise."""
         length = self.length_m if length_m is None else length_m
         stroke = self.stroke_m if stroke_m is None else stroke_m
         mass = self.mass_kg if mass_kg is None else mass_kg
-        for name, value in (("length_m", length), ("stroke_m", stroke), ("mass_kg", mass)):
-            if not value > 0:
-                raise ValueError(f"linear actuator {name} must be > 0, got {value!r}")
+        force = self.max_force_n if max_force_n is None else max_force_n
+        for name, key, value in (
+            ("length_m", "length_m", length),
+            ("stroke_m", "stroke_m", stroke),
+            ("mass_kg", "mass_kg", mass),
+            ("max_force_n", "force_n", force),
+        ):
+            limits.check(f"conditions.*.linear_actuator.{key}", value, f"linear actuator {name}")
+        if stroke > length:
+            raise InputError(
+                f"linear actuator stroke_m: {stroke!r} m is longer than its length_m "
+                f"{length!r} m; allowed: a stroke of at most the actuator's length"
+            )
         scale = length / self.length_m
         frame_share = self.frame.mass_kg / self.mass_kg
         fl, fw, fh = self.frame.size_m
@@ -147,7 +161,7 @@ class LinearActuatorSpec:
             rod=BoxPart(size_m=(rl * scale, rw, rh), mass_kg=mass * (1 - frame_share)),
             length_m=length,
             stroke_m=stroke,
-            max_force_n=self.max_force_n if max_force_n is None else max_force_n,
+            max_force_n=force,
         )
 
 

@@ -91,7 +91,7 @@ def _parse_node(data: Any, path: str, *, is_root: bool) -> BodyNode:
     orientation = data.get("orientation", 0)
     if module_type is ModuleType.CORE and "orientation" in data:
         raise BodyError(f"{where}: the core has no orientation")
-    if isinstance(orientation, bool) or orientation not in ORIENTATIONS:
+    if type(orientation) is not int or orientation not in ORIENTATIONS:
         raise BodyError(f"{where}: orientation must be 0 or 90, got {orientation!r}")
     children = data.get("children", {})
     if not isinstance(children, Mapping):
@@ -105,7 +105,7 @@ def _parse_node(data: Any, path: str, *, is_root: bool) -> BodyNode:
                 f"allowed: {', '.join(slots)}"
             )
         parsed[slot] = _parse_node(child, _child_path(path, slot), is_root=False)
-    return BodyNode(type=module_type, orientation=int(orientation), children=parsed)
+    return BodyNode(type=module_type, orientation=orientation, children=parsed)
 
 
 def parse_body(data: Any) -> BodyNode:

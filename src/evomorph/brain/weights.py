@@ -20,6 +20,7 @@ one coupling entry per coupled pair, i before j in `sdf_order`, in the order of 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -78,6 +79,24 @@ def coupled_pairs(body: Body) -> tuple[tuple[int, int], ...]:
     )
 
 
+def _list(value: Any, where: str) -> list[Any]:
+    if not isinstance(value, list):
+        raise InputError(f"{where}: must be a list, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _weight(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(f"{where}: a weight must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _index(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(f"{where}: an oscillator index must be an integer, got {value!r}")
+    return value
+
+
 @dataclass(frozen=True, kw_only=True)
 class CpgWeights:
     """Own weights w_i (one per oscillator) and couplings (i, j, w_ij), i before j in the
@@ -119,14 +138,30 @@ class CpgWeights:
 
     @classmethod
     def from_dict(cls, data: Any) -> CpgWeights:
-        if not isinstance(data, Mapping) or "own" not in data:
-            raise InputError("brain must be an object {'own': [...], 'coupling': [[i, j, w], ...]}")
-        try:
-            own = tuple(float(w) for w in data["own"])
-            coupling = tuple((int(i), int(j), float(w)) for i, j, w in data.get("coupling", []))
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"brain: malformed weights: {exc}") from None
-        return cls(own=own, coupling=coupling)
+        """Weights from their JSON form, types exact: ``own`` a list of finite numbers,
+        ``coupling`` a list of ``[i, j, w]`` with integer indices i, j and a finite number w,
+        no other key; `InputError` naming the path (e.g. ``brain.coupling[2][0]``)."""
+        if not isinstance(data, Mapping):
+            raise InputError(
+                "brain: must be an object {'own': [...], 'coupling': [[i, j, w], ...]}, got "
+                f"{type(data).__name__}"
+            )
+        unknown = sorted(set(data) - {"own", "coupling"})
+        if unknown:
+            raise InputError(f"brain: unknown key(s) {unknown}; allowed: own, coupling")
+        if "own" not in data:
+            raise InputError("brain: missing 'own' (a list of weights)")
+        own = _list(data["own"], "brain.own")
+        coupling = _list(data.get("coupling", []), "brain.coupling")
+        pairs = []
+        for k, entry in enumerate(coupling):
+            where = f"brain.coupling[{k}]"
+            if not isinstance(entry, list) or len(entry) != 3:
+                raise InputError(f"{where}: must be [i, j, w], got {entry!r}")
+            i, j = (_index(v, f"{where}[{n}]") for n, v in enumerate(entry[:2]))
+            pairs.append((i, j, _weight(entry[2], f"{where}[2]")))
+        weights = tuple(_weight(w, f"brain.own[{k}]") for k, w in enumerate(own))
+        return cls(own=weights, coupling=tuple(pairs))
 
     @classmethod
     def random(cls, body: Body, rng: np.random.Generator) -> CpgWeights:

@@ -7,6 +7,7 @@ import json
 import random
 from dataclasses import dataclass, field
 
+from evomorph import limits
 from evomorph.body.modules import ModuleType
 from evomorph.errors import InputError
 from evomorph.genome.neat_config import (
@@ -56,17 +57,9 @@ class EvolutionSettings:
     operators: CppnOperators = field(default_factory=CppnOperators)
 
     def __post_init__(self) -> None:
-        ints = {
-            "population_size": 2,
-            "offspring_size": 1,
-            "generations": 0,
-            "seed": 0,
-            "initial_mutations": 0,
-        }
-        for name, low in ints.items():
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise InputError(f"evolution {name} must be an integer >= {low}, got {value!r}")
+        for name in ("population_size", "offspring_size", "generations", "initial_mutations"):
+            limits.check(f"evolution.{name}", getattr(self, name), f"evolution.{name}")
+        limits.check("seeds[*]", self.seed, "evolution seed")
         if isinstance(self.reference_bugs, str) or not all(
             isinstance(b, str) for b in self.reference_bugs
         ):

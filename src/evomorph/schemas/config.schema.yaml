@@ -3,7 +3,8 @@ title: evomorph study configuration
 description: >
   One study: terrains, conditions (terrain + allowed modules + physics overrides),
   experiments (pairs of conditions), seeds, and the EA and simulation settings.
-  Every key is explained in config/README.md. Defaults are the paper's values.
+  Every key is explained in config/README.md. Defaults are the paper's values. Every number
+  must be finite (NaN and infinities are refused) and every key given once.
 type: object
 additionalProperties: false
 required: [seeds, terrains, conditions, experiments]
@@ -13,8 +14,10 @@ $defs:
     pattern: "^[A-Za-z0-9_]+$"
   terrain:
     type: object
-    # The procedural keys (and their defaults) apply to plain and rough only; a reference
+    # The procedural keys (and their defaults) apply to rough only; a plain or reference
     # terrain takes no other key (unevaluatedProperties sees the keys of the branch taken).
+    # Bounds: evomorph.limits (config/README.md says why); rough_terrain also needs size_m to
+    # be a multiple of spacing_m and the grid to fit in memory (checked when the config loads).
     unevaluatedProperties: false
     required: [kind]
     properties:
@@ -26,24 +29,28 @@ $defs:
     if:
       properties:
         kind:
-          enum: [plain, rough]
+          const: rough
     then:
       properties:
         size_m:
-          description: side of the square height field, m
+          description: >-
+            side of the square height field, m (<= 64; a multiple of spacing_m, at least two
+            grid steps)
           type: number
           exclusiveMinimum: 0
+          maximum: 64.0
           default: 8.0
         roughness:
-          description: height scale; 1.0 = the reference hills, 0 = flat
+          description: height scale; 1.0 = the reference hills, 0 = flat (<= 10)
           type: number
           minimum: 0
+          maximum: 10.0
           default: 1.0
         spacing_m:
-          description: height-field grid spacing, m
+          description: height-field grid spacing, m (0.01 ... 0.125, the hills' lattice)
           type: number
-          exclusiveMinimum: 0
-          maximum: 1.0
+          minimum: 0.01
+          maximum: 0.125
           default: 0.125
         seed:
           description: seed of the terrain generator
@@ -51,9 +58,10 @@ $defs:
           minimum: 0
           default: 1
         disc_radius_m:
-          description: radius of the rough disc around the start, m (flat beyond)
+          description: radius of the rough disc around the start, m (flat beyond; <= 64)
           type: number
           exclusiveMinimum: 0
+          maximum: 64.0
           default: 3.3
   linear_actuator:
     type: object
@@ -61,17 +69,25 @@ $defs:
     description: overrides of the linear actuator (defaults = the reference module)
     properties:
       length_m:
+        description: retracted length, parent face to child face, m (0.01 ... 1)
         type: number
-        exclusiveMinimum: 0
+        minimum: 0.01
+        maximum: 1.0
       stroke_m:
+        description: stroke, m (> 0, at most the length)
         type: number
         exclusiveMinimum: 0
+        maximum: 1.0
       mass_kg:
+        description: mass, kg (0.001 ... 10)
         type: number
-        exclusiveMinimum: 0
+        minimum: 0.001
+        maximum: 10.0
       force_n:
+        description: force limit, N (> 0, <= 1000)
         type: number
         exclusiveMinimum: 0
+        maximum: 1000.0
   condition:
     type: object
     additionalProperties: false
@@ -135,24 +151,28 @@ properties:
     default: {}
     properties:
       population_size:
-        description: mu, survivors per generation
+        description: mu, survivors per generation (2 ... 5000)
         type: integer
         minimum: 2
+        maximum: 5000
         default: 100
       offspring_size:
-        description: lambda, offspring per generation
+        description: lambda, offspring per generation (1 ... 5000)
         type: integer
         minimum: 1
+        maximum: 5000
         default: 50
       generations:
-        description: generations after the initial population
+        description: generations after the initial population (0 ... 10000)
         type: integer
         minimum: 0
+        maximum: 10000
         default: 300
       initial_mutations:
-        description: mutations applied to each minimal initial genome
+        description: mutations applied to each minimal initial genome (0 ... 1000)
         type: integer
         minimum: 0
+        maximum: 1000
         default: 10
       random_streams:
         description: >-
@@ -181,37 +201,45 @@ properties:
     default: {}
     properties:
       seconds:
-        description: evaluation time, s
+        description: evaluation time, s (> 0, <= 600)
         type: number
         exclusiveMinimum: 0
+        maximum: 600.0
         default: 30.0
       timestep_s:
-        description: physics time step, s
+        description: physics time step, s (0.0001 ... 0.05)
         type: number
-        exclusiveMinimum: 0
+        minimum: 0.0001
         maximum: 0.05
         default: 0.005
       control_hz:
-        description: CPG / control rate, Hz
+        description: CPG / control rate, Hz (> 0, at most 1 / timestep_s)
         type: number
         exclusiveMinimum: 0
+        maximum: 10000.0
         default: 8.0
       sample_hz:
-        description: rate at which the core position is recorded for the fitness, Hz
+        description: >-
+          rate at which the core position is recorded for the fitness, Hz (> 0, at most
+          1 / timestep_s)
         type: number
         exclusiveMinimum: 0
+        maximum: 10000.0
         default: 5.0
       target_angle_deg:
-        description: target direction beta0, degrees counter-clockwise from +x (east)
+        description: target direction beta0, degrees counter-clockwise from +x (east), -360 ... 360
         type: number
+        minimum: -360
+        maximum: 360
         default: 60.0
       steering:
         description: "Lan's target steering of the CPG outputs"
         type: boolean
         default: true
       fitness_cap:
-        description: fitness above this is a physics glitch and set to 0; null disables
+        description: fitness above this (> 0) is a physics glitch and set to 0; null disables
         type: [number, "null"]
+        exclusiveMinimum: 0
         default: 50.0
   terrains:
     type: object
@@ -239,10 +267,10 @@ properties:
     default: {}
     properties:
       alpha:
-        description: significance level for bold p-values
+        description: significance level for bold p-values, 0 < alpha < 1
         type: number
         exclusiveMinimum: 0
-        maximum: 1
+        exclusiveMaximum: 1
         default: 0.05
       best_per_condition:
         description: how many best runs' morphologies each condition's figure shows

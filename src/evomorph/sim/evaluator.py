@@ -34,9 +34,10 @@ import mujoco
 import numpy as np
 from threadpoolctl import ThreadpoolController, threadpool_limits
 
+from evomorph import limits
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
-from evomorph.body.modules import ACTUATED_TYPES, DEFAULT_CATALOGUE, ModuleCatalogue
+from evomorph.body.modules import ACTUATED_TYPES, DEFAULT_CATALOGUE, MAX_MODULES, ModuleCatalogue
 from evomorph.body.tree import BodyError, BodyNode
 from evomorph.brain.cpg import control_ticks, cpg_outputs, heading_error, steering_factor
 from evomorph.brain.weights import CpgWeights
@@ -85,26 +86,51 @@ class SimulationSettings:
     la_target_metres: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("seconds", "timestep_s", "control_hz", "sample_hz", "impratio"):
+        for name in ("seconds", "timestep_s", "control_hz", "sample_hz"):
+            limits.check(f"simulation.{name}", getattr(self, name), f"simulation.{name}")
+        for name in ("target_angle_rad", "impratio"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InputError(f"simulation {name} must be a number, got {value!r}")
-            if not (math.isfinite(value) and value > 0):
-                raise InputError(f"simulation {name} must be > 0, got {value!r}")
-        if self.timestep_s > 1.0 / self.control_hz:
-            raise InputError(
-                f"simulation timestep_s {self.timestep_s} is longer than a control tick "
-                f"({1.0 / self.control_hz} s)"
-            )
-        if self.sample_hz * self.timestep_s > 1.0:
-            raise InputError(
-                f"simulation sample_hz {self.sample_hz} is faster than the physics step "
-                f"({self.timestep_s} s)"
-            )
+                raise InputError(f"simulation.{name} must be a number, got {value!r}")
+            if not math.isfinite(value) or (name == "impratio" and value <= 0):
+                raise InputError(f"simulation.{name}: {value!r} is not allowed")
+        if self.fitness_cap is not None:
+            limits.check("simulation.fitness_cap", self.fitness_cap, "simulation.fitness_cap")
+        step_hz = 1.0 / self.timestep_s
+        for name in ("control_hz", "sample_hz"):
+            rate = getattr(self, name)
+            if rate > step_hz * (1 + 1e-9):
+                raise InputError(
+                    f"simulation.{name}: {rate!r} Hz is faster than the physics steps; allowed: "
+                    f"at most 1 / timestep_s = {step_hz:g} Hz (timestep_s {self.timestep_s!r})"
+                )
         if self.cone not in ("pyramidal", "elliptic"):
             raise InputError(
                 f"simulation cone must be 'pyramidal' or 'elliptic', got {self.cone!r}"
             )
+        self.check_memory()
+
+    def memory_bytes(self, *, frame_hz: float | None = None) -> int:
+        """Memory (bytes) one episode needs at most (a body of `MAX_MODULES` modules), with
+        ``frame_hz`` frames a second for a renderer (`evomorph.limits.episode_memory_bytes`)."""
+        frames = 0 if frame_hz is None else math.floor(self.seconds * frame_hz) + 1
+        return limits.episode_memory_bytes(
+            ticks=control_ticks(self.seconds, self.control_hz),
+            samples=self.samples,
+            actuators=MAX_MODULES - 1,
+            frames=frames,
+        )
+
+    def check_memory(self, *, frame_hz: float | None = None) -> None:
+        """`InputError` when an episode would need more memory than the limit
+        (`evomorph.limits.MEMORY_LIMIT_BYTES`)."""
+        limits.check_memory(
+            self.memory_bytes(frame_hz=frame_hz),
+            f"simulation: an episode of {self.seconds:g} s with control_hz {self.control_hz:g} "
+            f"and sample_hz {self.sample_hz:g}"
+            + (f" and {frame_hz:g} frames a second" if frame_hz is not None else ""),
+            "lower seconds or the rates",
+        )
 
     @property
     def physics(self) -> PhysicsOptions:
@@ -222,7 +248,8 @@ class PreparedRobot:
 
 
 def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> PreparedRobot | str:
-    """Compile ``robot`` on ``terrain`` and precompute its controls, or say why it is invalid."""
+    """Compile ``robot`` on ``terrain`` and precompute its controls, or say why it is invalid
+    (overlapping modules, a model MuJoCo's compiler refuses, CPG outputs that overflow)."""
     try:
         body = place(robot.body)
     except BodyError as exc:  # two modules in one grid cell: they would overlap physically
@@ -232,14 +259,17 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
     if problem is not None:
         return problem
     robot.brain.check_matches(body)
-    model, info = build_model(
-        body,
-        terrain,
-        settings.catalogue,
-        physics=settings.physics,
-        body_layout=lay,
-        la_target_metres=settings.la_target_metres,
-    )
+    try:
+        model, info = build_model(
+            body,
+            terrain,
+            settings.catalogue,
+            physics=settings.physics,
+            body_layout=lay,
+            la_target_metres=settings.la_target_metres,
+        )
+    except ValueError as exc:  # MuJoCo's compiler refused the model
+        return f"MuJoCo cannot compile the robot: {' '.join(str(exc).split())}"
     n = len(info.actuator_modules)
     ticks = control_ticks(settings.seconds, settings.control_hz)
     if n:

@@ -33,11 +33,12 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import json
 import lzma
 import math
 import os
+import struct
 import zipfile
+import zlib
 from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -47,8 +48,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage, special
 
+from evomorph import limits
 from evomorph.errors import InputError
-from evomorph.files import atomic_output
+from evomorph.files import atomic_output, dumps_json, parse_json
 
 #: The lattice (m) on which the procedural hills are defined (the reference mesh's grid step).
 LATTICE_M = 0.125
@@ -272,15 +274,59 @@ def reference_terrain() -> Terrain:
     )
 
 
-def _check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise InputError(f"{name} must be {bound}, got {value!r}")
-    return v
+def grid_memory_bytes(nx: int, ny: int, spacing_m: float) -> int:
+    """Memory (bytes) a terrain grid of nx × ny vertices spaced ``spacing_m`` (m) needs,
+    with its simulator height field (`evomorph.limits.terrain_memory_bytes`)."""
+    from evomorph.sim.mjcf import FLAT_MARGIN_M
+
+    pad = math.ceil(FLAT_MARGIN_M / spacing_m - 1e-9)
+    return limits.terrain_memory_bytes(
+        vertices=nx * ny, padded_vertices=(nx + 2 * pad) * (ny + 2 * pad)
+    )
+
+
+def check_grid_size(nx: int, ny: int, spacing_m: float) -> None:
+    """`InputError` for a grid with more than `evomorph.limits.MAX_GRID_VERTICES` vertices or
+    one that would need more memory than `evomorph.limits.MEMORY_LIMIT_BYTES`."""
+    if nx * ny > limits.MAX_GRID_VERTICES:
+        raise InputError(
+            f"the grid would have {nx} × {ny} vertices, more than the limit of "
+            f"{limits.MAX_GRID_VERTICES}; use a smaller size or a coarser spacing"
+        )
+    limits.check_memory(
+        grid_memory_bytes(nx, ny, spacing_m),
+        f"a terrain grid of {nx} × {ny} vertices spaced {spacing_m:g} m",
+        "use a smaller size or a coarser spacing",
+    )
+
+
+def check_rough_parameters(
+    *,
+    size_m: float,
+    roughness: float,
+    seed: int,
+    spacing_m: float,
+    disc_radius_m: float,
+) -> int:
+    """Check the parameters of `rough_terrain` without generating it (the bounds of
+    `evomorph.limits`, size a multiple of spacing, the grid's vertices and memory); the
+    number of vertices along each side. `InputError` naming the parameter."""
+    limits.check("terrains.*.size_m", size_m, "size_m")
+    limits.check("terrains.*.roughness", roughness, "roughness")
+    limits.check("terrains.*.spacing_m", spacing_m, "spacing_m")
+    limits.check("terrains.*.disc_radius_m", disc_radius_m, "disc_radius_m")
+    if isinstance(seed, np.integer):
+        seed = int(seed)
+    limits.check("terrains.*.seed", seed, "seed")
+    cells = size_m / spacing_m
+    if abs(cells - round(cells)) > 1e-6 or round(cells) < 2:
+        raise InputError(
+            f"size_m ({size_m}) must be a multiple (>= 2) of spacing_m ({spacing_m}); "
+            f"e.g. {max(2, round(cells)) * spacing_m:g}"
+        )
+    n = int(round(cells)) + 1
+    check_grid_size(n, n, float(spacing_m))
+    return n
 
 
 def _smoothed_noise(rng: np.random.Generator, n: int, sigma_cells: float) -> NDArray[np.float64]:
@@ -345,23 +391,17 @@ def rough_terrain(
     a disc of radius ``disc_radius_m`` (m) around it (clipped by the field's border).
 
     ``roughness`` scales every height (1.0 = the reference statistics, 0 = flat);
-    ``spacing_m`` ≤ 0.125 m must divide ``size_m``. Same arguments → identical array.
+    ``spacing_m`` ≤ 0.125 m must divide ``size_m``; bounds: `check_rough_parameters`.
+    Same arguments → identical array.
     """
-    size = _check_positive("size_m", size_m)
-    rough = _check_positive("roughness", roughness, allow_zero=True)
-    spacing = _check_positive("spacing_m", spacing_m)
-    radius = _check_positive("disc_radius_m", disc_radius_m)
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
-    if spacing > LATTICE_M + 1e-12:
-        raise InputError(f"spacing_m must be <= {LATTICE_M} m (the hills' lattice), got {spacing}")
-    cells = size / spacing
-    if abs(cells - round(cells)) > 1e-6 or round(cells) < 2:
-        raise InputError(
-            f"size_m ({size}) must be a multiple (>= 2) of spacing_m ({spacing}); "
-            f"e.g. {max(2, round(cells)) * spacing:g}"
-        )
-    n = int(round(cells)) + 1
+    n = check_rough_parameters(
+        size_m=size_m,
+        roughness=roughness,
+        seed=seed,
+        spacing_m=spacing_m,
+        disc_radius_m=disc_radius_m,
+    )
+    spacing, rough, radius = float(spacing_m), float(roughness), float(disc_radius_m)
     extent = (n - 1) * spacing
     n_lat = int(math.ceil(extent / LATTICE_M - 1e-9)) + 1
     lattice = _hills_on_lattice(n_lat, int(seed), radius, hills)
@@ -563,8 +603,8 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, An
     arrays = {
         "heights_m": np.asarray(terrain.heights_m, dtype=np.float64),
         "spacing_m": np.float64(terrain.spacing_m),
-        "metadata": np.array(json.dumps(terrain.metadata())),
-        "statistics": np.array(json.dumps(stats)),
+        "metadata": np.array(dumps_json(terrain.metadata())),
+        "statistics": np.array(dumps_json(stats)),
     }
     with atomic_output(out, make_parents=True) as handle:
         np.savez_compressed(handle, **arrays)
@@ -573,45 +613,151 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, An
     return stats
 
 
+def _metadata_number(meta: dict[str, Any], key: str, where: str, *, optional: bool = False):
+    value = meta.get(key)
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"{where}: metadata {key} must be a number, got {value!r}")
+    return value
+
+
+def _check_metadata(meta: Any, heights: NDArray[np.float64], spacing: float, where: str):
+    """The `Terrain` keywords of a terrain file's metadata, checked against its grid."""
+    if not isinstance(meta, dict) or meta.get("format") != FILE_FORMAT:
+        raise InputError(f"{where}: not an evomorph terrain (format {FILE_FORMAT!r})")
+    kind = meta.get("kind")
+    if kind not in TERRAIN_KINDS:
+        allowed = ", ".join(TERRAIN_KINDS)
+        raise InputError(f"{where}: metadata kind must be one of {allowed}, got {kind!r}")
+    if heights.ndim != 2:
+        raise InputError(f"{where}: heights_m must be a 2-D grid, got shape {heights.shape}")
+    ny, nx = heights.shape
+    if not np.all(np.isfinite(heights)):
+        raise InputError(f"{where}: heights_m contains NaN or infinite values")
+    if not math.isfinite(spacing) or spacing <= 0:
+        raise InputError(f"{where}: spacing_m must be a finite number > 0, got {spacing!r}")
+    if kind == "plain":
+        if heights.shape != (1, 1) or heights[0, 0] != 0:
+            raise InputError(f"{where}: a plain terrain is the 1 × 1 zero grid")
+    else:
+        if ny < 2 or nx < 2:
+            raise InputError(f"{where}: heights_m must be at least 2 × 2, got {ny} × {nx}")
+        limits.check("terrains.*.spacing_m", spacing, f"{where}: spacing_m")
+        check_grid_size(nx, ny, spacing)
+        peak = float(np.max(np.abs(heights)))
+        if peak > limits.MAX_TERRAIN_HEIGHT_M:
+            raise InputError(
+                f"{where}: heights_m reaches {peak:g} m; allowed: |height| <= "
+                f"{limits.MAX_TERRAIN_HEIGHT_M:g} m"
+            )
+    if meta.get("shape") != [ny, nx]:
+        raise InputError(
+            f"{where}: metadata shape {meta.get('shape')!r} does not match heights_m {[ny, nx]}"
+        )
+    recorded = _metadata_number(meta, "spacing_m", where)
+    if not math.isclose(recorded, spacing, rel_tol=1e-12):
+        raise InputError(f"{where}: metadata spacing_m {recorded!r} is not spacing_m {spacing!r}")
+    size = _metadata_number(meta, "size_m", where)
+    expected = spacing * (max(nx, ny) - 1)
+    if not math.isclose(size, expected, rel_tol=1e-9, abs_tol=1e-12):
+        raise InputError(
+            f"{where}: metadata size_m {size!r} does not match the grid: spacing × (n − 1) = "
+            f"{expected!r} m"
+        )
+    origin = meta.get("origin_m")
+    if origin is not None and (
+        not isinstance(origin, list)
+        or len(origin) != 2
+        or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in origin
+        )
+    ):
+        raise InputError(f"{where}: metadata origin_m must be [x, y] in m, got {origin!r}")
+    roughness = _metadata_number(meta, "roughness", where)
+    limits.check("terrains.*.roughness", roughness, f"{where}: metadata roughness")
+    seed = meta.get("seed")
+    if seed is not None:
+        limits.check("terrains.*.seed", seed, f"{where}: metadata seed")
+    radius = _metadata_number(meta, "disc_radius_m", where, optional=True)
+    if radius is not None:
+        limits.check("terrains.*.disc_radius_m", radius, f"{where}: metadata disc_radius_m")
+    hills_data = meta.get("hills")
+    hills = None
+    if hills_data is not None:
+        fields = set(HillParameters.__dataclass_fields__)
+        if (
+            not isinstance(hills_data, dict)
+            or set(hills_data) != fields
+            or not all(
+                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                for v in hills_data.values()
+            )
+        ):
+            raise InputError(
+                f"{where}: metadata hills must give the numbers {', '.join(sorted(fields))}"
+            )
+        hills = HillParameters(**hills_data)
+    return {
+        "kind": kind,
+        "origin_m": None if origin is None else (float(origin[0]), float(origin[1])),
+        "roughness": float(roughness),
+        "seed": seed,
+        "hills": hills,
+        "disc_radius_m": None if radius is None else float(radius),
+    }
+
+
+#: What numpy and zipfile raise on a damaged .npz.
+_CORRUPT_NPZ = (
+    OSError,
+    ValueError,
+    EOFError,
+    zipfile.BadZipFile,
+    zlib.error,
+    struct.error,
+    KeyError,
+    TypeError,
+    NotImplementedError,
+    OverflowError,
+)
+
+
 def load_terrain(path: str | os.PathLike[str]) -> Terrain:
-    """Read a terrain written by `save_terrain`; `InputError` naming the file if it is not one."""
+    """Read a terrain written by `save_terrain`, checked: its arrays present, a grid of at
+    least 2 × 2 (plain: the 1 × 1 zero grid) within `evomorph.limits`' size and memory,
+    finite heights within ±`evomorph.limits.MAX_TERRAIN_HEIGHT_M`, and metadata that match
+    the grid (shape, spacing, size = spacing × (n − 1)). `InputError` naming the file."""
     src = Path(path)
+    where = f"terrain file {src}"
     if not src.is_file():
-        raise InputError(f"terrain file {src}: not found")
+        raise InputError(f"{where}: not found" if not src.exists() else f"{where}: not a file")
     try:
         with np.load(src, allow_pickle=False) as data:
             missing = {"heights_m", "spacing_m", "metadata"} - set(data.files)
             if missing:
-                raise InputError(
-                    f"terrain file {src}: not an evomorph terrain (missing {sorted(missing)})"
-                )
+                raise InputError(f"{where}: not an evomorph terrain (missing {sorted(missing)})")
             heights = np.array(data["heights_m"], dtype=np.float64)
-            spacing = float(data["spacing_m"])
-            meta = json.loads(str(data["metadata"]))
-    except InputError:
-        raise
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError, TypeError) as exc:
-        raise InputError(f"terrain file {src}: unreadable or corrupt ({exc})") from None
-    if not isinstance(meta, dict) or meta.get("format") != FILE_FORMAT:
-        raise InputError(f"terrain file {src}: not an evomorph terrain (format {FILE_FORMAT!r})")
-    try:
-        hills = HillParameters(**meta["hills"]) if meta.get("hills") else None
-        origin = meta.get("origin_m")
-        radius = meta.get("disc_radius_m")
-        return Terrain(
-            kind=meta["kind"],
-            heights_m=heights,
-            spacing_m=spacing,
-            origin_m=None if origin is None else (float(origin[0]), float(origin[1])),
-            roughness=float(meta["roughness"]),
-            seed=None if meta["seed"] is None else int(meta["seed"]),
-            hills=hills,
-            disc_radius_m=None if radius is None else float(radius),
-        )
+            spacing_array = np.asarray(data["spacing_m"])
+            if spacing_array.shape != ():
+                raise InputError(f"{where}: spacing_m must be one number")
+            spacing = float(spacing_array)
+            meta_text = data["metadata"]
+            if meta_text.shape != () or meta_text.dtype.kind != "U":
+                raise InputError(f"{where}: metadata must be one JSON text")
+            meta = parse_json(str(meta_text))
     except InputError as exc:
-        raise InputError(f"terrain file {src}: {exc}") from None
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"terrain file {src}: bad metadata ({exc})") from None
+        if str(exc).startswith(where):
+            raise
+        raise InputError(f"{where}: {exc}") from None
+    except _CORRUPT_NPZ as exc:
+        raise InputError(f"{where}: unreadable or corrupt ({type(exc).__name__}: {exc})") from None
+    keywords = _check_metadata(meta, heights, spacing, where)
+    try:
+        return Terrain(heights_m=heights, spacing_m=spacing, **keywords)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
 
 
 def terrain_from_argument(text: str) -> Terrain:
