@@ -848,7 +848,8 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
 
 def _one_line(text: str) -> str:
-    return " ".join(text.split("\n"))
+    """``text`` on one line: every line break (also \\r, \\u2028, ...) becomes a space."""
+    return " ".join(text.splitlines())
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -90,12 +90,12 @@ class CpgNetwork:
         """States z(k·h) for k = 0 … ``ticks`` (shape (ticks + 1, 2n)), RK4 with step h."""
         if ticks < 0:
             raise ValueError(f"ticks must be >= 0, got {ticks}")
-        p_t = self.rk4_propagator(step_s).T
         out = np.empty((ticks + 1, 2 * self.size))
         out[0] = self.initial_state()
         rows = list(out)  # row views, made once
         dot = np.dot  # the same BLAS product as `matmul`, bit for bit, with less dispatch
         with np.errstate(over="ignore", invalid="ignore"):  # callers check for NaN/inf
+            p_t = self.rk4_propagator(step_s).T
             for k in range(ticks):
                 dot(rows[k], p_t, out=rows[k + 1])
         return out
