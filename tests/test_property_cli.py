@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -31,6 +32,7 @@ from evomorph.cli import main
 from evomorph.config import load_study_config
 from evomorph.errors import InputError
 from evomorph.files import parse_json
+from evomorph.sim.gl import gl_available
 from evomorph.sim.terrain import rough_terrain, save_terrain
 
 BODY = {
@@ -291,6 +293,17 @@ def test_evolve_mutated_configs(content: bytes, condition: str) -> None:
             parse_json((out / "best.json").read_text())
 
     _with_file(content, "config.yaml", run)
+
+
+@pytest.mark.skipif(not gl_available(), reason="needs a headless GL backend (EGL or OSMesa)")
+@settings(SETTINGS, max_examples=25)
+@given(content=_mutated(ROBOT, "json"))
+def test_render_stills_of_mutated_robots(content: bytes) -> None:
+    def run(folder: Path, path: Path) -> None:
+        png = folder / "still.png"
+        _check(["render", str(path), str(png), "--size", "64x48", "--seconds", "0.2"], (png,))
+
+    _with_file(content, "robot.json", run)
 
 
 def _valid_terrain() -> dict[str, np.ndarray]:

@@ -16,9 +16,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from evomorph.errors import InputError
+from evomorph.files import parse_yaml, read_text
 
 #: The paper's row names of the measures (its Tables 2 and 3; "Fitness": the final generation's
 #: mean fitness, whose p-value the paper gives in the text).
@@ -158,14 +157,8 @@ def load_paper_results(path: str | Path | None = None) -> PaperResults:
         where = "evomorph/data/paper_results.yaml"
     else:
         where = str(path)
-        try:
-            text = Path(path).read_text()
-        except OSError as exc:
-            raise InputError(f"{where}: cannot read: {exc.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise InputError(f"{where}: malformed YAML: {exc}") from None
+        text = read_text(path)
+    data = parse_yaml(text, source=where)
     data = _mapping(data, where, {"alpha", "experiments"})
     alpha = data["alpha"]
     if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not 0 < alpha < 1:
