@@ -355,6 +355,10 @@ def test_time_step_and_rates_are_bounded_with_the_right_key_named() -> None:
     assert "config key simulation.control_hz: 1000000000.0 is greater than the maximum" in (
         _config_error(cfg)
     )
+    cfg["simulation"]["control_hz"] = 500.0  # within the key's bounds, not the step's
+    assert "config key simulation.control_hz: 500.0 Hz is faster than the physics steps" in (
+        _config_error(cfg)
+    )
 
 
 def test_an_episode_that_would_not_fit_in_memory_is_refused_before_it_starts() -> None:
@@ -363,7 +367,7 @@ def test_an_episode_that_would_not_fit_in_memory_is_refused_before_it_starts() -
         SimulationSettings(**settings)
     cfg = _tiny()
     cfg["simulation"].update(settings)
-    assert "config key simulation: simulation: an episode of 600 s" in _config_error(cfg)
+    assert "config key simulation: an episode of 600 s with control_hz 10000" in _config_error(cfg)
 
 
 def test_the_memory_estimate_of_an_episode_covers_what_it_uses() -> None:

@@ -411,12 +411,21 @@ def _check_runs(study: StudyConfig) -> None:
         try:
             study.simulation_settings(name)
         except InputError as exc:
-            raise InputError(f"config key simulation: {exc}") from None
+            raise _in_section("simulation", exc) from None
         for seed in study.seeds:
             try:
                 study.evolution_settings(name, seed)
             except InputError as exc:
-                raise InputError(f"config key evolution: {exc}") from None
+                raise _in_section("evolution", exc) from None
+
+
+def _in_section(section: str, exc: InputError) -> InputError:
+    """``exc`` as a config error: "config key SECTION.KEY: ..." where its message names the
+    key, else "config key SECTION: ..."."""
+    text = str(exc)
+    return InputError(
+        f"config key {text if text.startswith(section + '.') else f'{section}: {text}'}"
+    )
 
 
 def typed_config_overrides(parsed: Mapping[str, Any], config_args: Sequence[str]) -> dict[str, Any]:

@@ -126,7 +126,7 @@ class SimulationSettings:
         (`evomorph.limits.MEMORY_LIMIT_BYTES`)."""
         limits.check_memory(
             self.memory_bytes(frame_hz=frame_hz),
-            f"simulation: an episode of {self.seconds:g} s with control_hz {self.control_hz:g} "
+            f"an episode of {self.seconds:g} s with control_hz {self.control_hz:g} "
             f"and sample_hz {self.sample_hz:g}"
             + (f" and {frame_hz:g} frames a second" if frame_hz is not None else ""),
             "lower seconds or the rates",
