@@ -22,8 +22,9 @@ from evomorph.config import load_study_config, study_config_from_dict
 from evomorph.errors import InputError
 from evomorph.evolution.simulated import terrain_identity
 from evomorph.sim.collada import height_grid_from_collada
-from evomorph.sim.mjcf import CLEARANCE_M, FLAT_MARGIN_M, FLOOR_GAP_M, build_model
+from evomorph.sim.mjcf import CLEARANCE_M, FLOOR_GAP_M, build_model
 from evomorph.sim.terrain import (
+    FLAT_MARGIN_M,
     REFERENCE_MESH,
     REFERENCE_MESH_SHA256,
     Terrain,

@@ -4,14 +4,20 @@ import json
 import re
 from pathlib import Path
 
-import yaml
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import update_config
 
-from evomorph.config import run_settings, study_config_from_dict
+from evomorph.config import (
+    merge_config,
+    run_settings,
+    study_config_from_dict,
+    typed_config_overrides,
+)
 from evomorph.errors import InputError
+from evomorph.files import read_yaml
 
 SCHEMA = "workflow/schemas/config.schema.yaml"
+#: The study file read when no --configfile is given.
+DEFAULT_CONFIG = "config/config.yaml"
 RESULTS = "results"
 RUN_DIR = "results/runs/{condition}/seed_{seed}"
 RUN_FILES = (
@@ -32,35 +38,29 @@ wildcard_constraints:
     seed="[0-9]+",
 
 
-def _yaml_typed(value):
-    """A value of a nested --config override with its scalars typed as YAML types them
-    ("3" -> 3, "true" -> True, "null" -> None); other text stays text."""
-    if isinstance(value, dict):
-        return {k: _yaml_typed(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_yaml_typed(v) for v in value]
-    if isinstance(value, str) and value:
-        try:
-            typed = yaml.safe_load(value)
-        except yaml.YAMLError:
-            return value
-        if typed is None or isinstance(typed, (bool, int, float)):
-            return typed
-    return value
-
-
-def type_overrides(cfg):
-    """Snakemake reads the values inside a nested --config override (evolution='{generations:
-    3}') as text; type them as in a study file, so that they validate alike."""
-    for key, value in (workflow.config_settings.config or {}).items():
-        if isinstance(value, (dict, list)):
-            update_config(cfg, {key: _yaml_typed(value)})
+def check_study_file(path):
+    """Read a study file with evomorph's strict reader, which Snakemake's own does not do: a
+    key given twice (Snakemake keeps the last) or a YAML syntax error stops the workflow with
+    the file, the line and the column."""
+    try:
+        read_yaml(path)
+    except InputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
 
 
 def load_study(cfg):
-    """Validate the config (filling the schema's defaults into it) and build the typed study;
-    a wrong key, type or value stops the workflow with a message naming the key."""
-    type_overrides(cfg)
+    """Check the study files strictly, give the --config overrides YAML's types, validate the
+    config (filling the schema's defaults into it) and build the typed study, which runs every
+    check a job would make; a wrong key, type or value stops the workflow before any job
+    with a message naming the key."""
+    for path in workflow.config_settings.configfiles:
+        check_study_file(path)
+    settings = workflow.config_settings
+    try:
+        overrides = typed_config_overrides(settings.config, settings.config_args or ())
+    except InputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+    merge_config(cfg, overrides)
     try:
         validate(cfg, SCHEMA, set_default=True)
         return study_config_from_dict(cfg)

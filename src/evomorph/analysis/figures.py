@@ -12,7 +12,6 @@ Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's s
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -29,6 +28,7 @@ from evomorph.analysis.paper import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
+from evomorph.files import read_json
 
 DPI = 200
 
@@ -246,12 +246,7 @@ def load_best(path: str | Path, seed: int) -> BestRun:
     (``{"individuals": [{"body", "fitness", "id", ...}]}``; ties: the lower id), or a robot JSON
     with a ``fitness`` key (``{"body": ..., "brain": ..., "fitness": ...}``)."""
     p = Path(path)
-    try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{p}: no such file") from None
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{p}: cannot read: {exc}") from None
+    data = read_json(p)
     if isinstance(data, dict) and "individuals" in data:
         individuals = data["individuals"]
         if not isinstance(individuals, list) or not individuals:

@@ -33,7 +33,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -47,14 +46,10 @@ from evomorph.body.modules import (
     ModuleCatalogue,
     ModuleType,
 )
-
-if TYPE_CHECKING:
-    from evomorph.sim.terrain import Terrain
+from evomorph.sim.terrain import FLAT_MARGIN_M, Terrain
 
 #: Gap (m) between the robot's lowest point and the highest terrain point under it at spawn.
 CLEARANCE_M = 0.02
-#: Flat ground (m) added to a rough terrain's grid on every side, in the same height field.
-FLAT_MARGIN_M = 10.0
 #: Gap (m) between a rough terrain's lowest point and the floor plane beneath it.
 FLOOR_GAP_M = 0.01
 #: Name of the core's MuJoCo body.
