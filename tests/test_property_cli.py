@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
-from evomorph.sim.gl import gl_available
+from evomorph.viz.gl import gl_available
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
