@@ -139,8 +139,8 @@ def test_a_runs_settings_give_the_run_of_its_study_file(reference, tmp_path, cap
     assert main([*args[:2], "{}", *args[3:], "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err
     assert "evomorph evolve: error: --settings:" in err and "the keys evolution" in err
-    with pytest.raises(SystemExit):  # one of --config and --settings, not both
-        main([*args, "--config", str(config), "--out", str(tmp_path / "both")])
+    # one of --config and --settings, not both
+    assert main([*args, "--config", str(config), "--out", str(tmp_path / "both")]) == 2
     assert "not allowed with argument" in capsys.readouterr().err
 
 

@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
-from evomorph.viz.gl import gl_available
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -34,6 +33,7 @@ from evomorph.config import load_study_config
 from evomorph.errors import InputError
 from evomorph.files import parse_json
 from evomorph.sim.terrain import rough_terrain, save_terrain
+from evomorph.viz.gl import gl_available
 
 BODY = {
     "type": "core",

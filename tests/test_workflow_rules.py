@@ -226,8 +226,10 @@ def test_aggregate_runs(project: Path) -> None:
     progression = pd.read_csv(project / "results/aggregate/progression.csv")
     assert len(progression) == len(CONDITIONS) * len(SEEDS) * 2
     software = pd.read_csv(project / "results/aggregate/software.csv", dtype=str)
+    in_config_order = list(yaml.safe_load(TINY.read_text())["conditions"])
+    assert sorted(in_config_order) == sorted(CONDITIONS)
     assert list(zip(software["condition"], software["seed"].astype(int), strict=True)) == [
-        (c, s) for c in CONDITIONS for s in SEEDS
+        (c, s) for c in in_config_order for s in SEEDS
     ]
     assert (software["mujoco"] == "4.0.1").all() and (software["git_commit"] == "0123abc").all()
     assert (software["git_dirty"] == "false").all() and (software["other_software"] == "0").all()
@@ -467,11 +469,12 @@ def test_videos_come_from_the_config_or_the_videos_target(project: Path) -> None
 
 
 def test_check_gl_fails_with_its_one_line_and_nothing_stops_the_dry_run(project: Path) -> None:
-    no_gl = {"MUJOCO_GL": "nothing"}
+    # glfw needs a display: with none, MuJoCo imports but cannot render
+    no_gl = {"MUJOCO_GL": "glfw", "DISPLAY": ""}
     assert _snakemake(project, "-n", "videos", env=no_gl).returncode == 0  # no exit at parse
     result = _snakemake(project, "results/videos/gl_backend.txt", env=no_gl, check=False)
     assert result.returncode != 0
-    assert "MUJOCO_GL='nothing' is not one of" in result.stderr
+    assert "MUJOCO_GL=glfw does not work" in result.stderr
     assert not (project / "results/videos/gl_backend.txt").exists()
     probe = subprocess.run(["evomorph", "render", "--check-gl"], capture_output=True, text=True)
     if probe.returncode == 0:  # a GL backend works here: the sentinel names it
