@@ -43,7 +43,7 @@ def test_every_dependency_of_the_study_and_the_tests_is_pinned_within_its_range(
         assert name in pins, f"{req.name} is not in requirements.lock"
         assert req.specifier.contains(pins[name]), f"{name}=={pins[name]} is outside {req}"
     # the versions the README's timings were measured with
-    assert pins["mujoco"] == "4.0.1" and pins["neat-python"] == "2.0.0"
+    assert pins["mujoco"] == "4.1.0" and pins["neat-python"] == "2.0.0"
 
 
 def test_mujoco_and_neat_python_have_an_upper_bound_and_slurm_is_an_extra() -> None:

@@ -1,0 +1,158 @@
+"""The evidence behind docs/results.md that the workflow's tables do not already hold, computed
+from this folder's runs.csv and progression.csv (the replication study's aggregate tables):
+
+1. The rank-sum p of each measure at generations 10, 20, ..., 50 (do the conditions still
+   diverge when the runs stop?).
+2. The smallest difference that 20 against 20 runs detect with 80 % power at alpha 0.05, for
+   each measure, from the runs' observed spread.
+3. For the paper's experiments, the effect size |delta| that each p-value the paper reports
+   implies for 20 against 20 runs (normal approximation without ties), next to evomorph's.
+
+    python docs/results/evidence.py    # writes docs/results/evidence.md
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from evomorph.analysis.paper import MEASURE_LABELS, paper_results
+from evomorph.analysis.stats import cliffs_delta, rank_sum_test
+from evomorph.config import load_study_config
+from evomorph.files import write_text_atomic
+
+HERE = Path(__file__).parent
+ROOT = HERE.parent.parent
+MEASURES = tuple(MEASURE_LABELS)  # the 8 descriptors, then mean_fitness
+GENERATIONS = (10, 20, 30, 40, 50)
+ALPHA, POWER, SIMULATIONS = 0.05, 0.8, 2000
+#: Shifts tried, in pooled standard deviations of the two samples.
+SHIFTS_SD = tuple(np.round(np.arange(0.5, 1.51, 0.05), 2))
+
+
+def _p(values_a: np.ndarray, values_b: np.ndarray) -> float:
+    return rank_sum_test(values_a, values_b).p
+
+
+def divergence(progression: pd.DataFrame, a: str, b: str) -> pd.DataFrame:
+    """Rank-sum p of each measure's run means, A against B, at each of `GENERATIONS`."""
+    rows = []
+    for measure in MEASURES:
+        row = {"measure": MEASURE_LABELS[measure]}
+        for g in GENERATIONS:
+            at = progression[progression["generation"] == g]
+            row[f"p at {g}"] = _p(
+                at.loc[at["condition"] == a, measure].to_numpy(),
+                at.loc[at["condition"] == b, measure].to_numpy(),
+            )
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def detectable_shift(n: int, rng: np.random.Generator) -> tuple[float, float]:
+    """The smallest normal shift (in SDs) that R's rank-sum test of n against n values detects
+    with `POWER` at `ALPHA` (Monte Carlo, `SIMULATIONS` pairs of samples per shift), and its
+    Cliff's delta, 2·Φ(shift/√2) − 1."""
+    from scipy.stats import norm
+
+    for shift in SHIFTS_SD:
+        hits = sum(
+            _p(rng.normal(shift, 1.0, n), rng.normal(0.0, 1.0, n)) < ALPHA
+            for _ in range(SIMULATIONS)
+        )
+        if hits / SIMULATIONS >= POWER:
+            return float(shift), float(2 * norm.cdf(shift / np.sqrt(2)) - 1)
+    raise RuntimeError("no shift in SHIFTS_SD reaches the power")
+
+
+def detectable(runs: pd.DataFrame, a: str, b: str, shift_sd: float) -> pd.DataFrame:
+    """Per measure: the pooled SD of the run means, the difference 20 vs 20 runs detect, the
+    observed difference of the means (A − B) and the observed Cliff's delta."""
+    rows = []
+    for measure in MEASURES:
+        x = runs.loc[runs["condition"] == a, measure].to_numpy(dtype=float)
+        y = runs.loc[runs["condition"] == b, measure].to_numpy(dtype=float)
+        sd = float(np.sqrt((x.var(ddof=1) + y.var(ddof=1)) / 2))
+        rows.append(
+            {
+                "measure": MEASURE_LABELS[measure],
+                "pooled SD": sd,
+                "detectable |A − B|": shift_sd * sd,
+                "observed A − B": float(x.mean() - y.mean()),
+                "observed δ": cliffs_delta(x, y),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def implied_delta(p: float, n: int) -> float:
+    """|Cliff's delta| at which R's rank-sum test of n against n values without ties, by the
+    normal approximation with continuity correction, gives the two-sided p-value ``p``:
+    |U − n²/2| − 1/2 = z·sqrt(n²(2n + 1)/12) and |delta| = 2·|U − n²/2| / n²."""
+    from scipy.stats import norm
+
+    z = norm.isf(p / 2)
+    return min(1.0, 2 * (z * np.sqrt(n * n * (2 * n + 1) / 12) + 0.5) / (n * n))
+
+
+def against_paper(runs: pd.DataFrame, a: str, b: str, key: str, n: int) -> pd.DataFrame:
+    """Per measure the paper reports: its p, the |delta| that p implies, evomorph's p and delta."""
+    reported = paper_results().experiment(key).p
+    rows = []
+    for measure in MEASURES:
+        if measure not in reported:
+            continue
+        x = runs.loc[runs["condition"] == a, measure].to_numpy(dtype=float)
+        y = runs.loc[runs["condition"] == b, measure].to_numpy(dtype=float)
+        rows.append(
+            {
+                "measure": MEASURE_LABELS[measure],
+                "paper p": reported[measure],
+                "|δ| it implies": implied_delta(reported[measure], n),
+                "evomorph p": _p(x, y),
+                "evomorph δ": cliffs_delta(x, y),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _table(frame: pd.DataFrame) -> str:
+    return frame.to_markdown(index=False, floatfmt=".3g") + "\n"
+
+
+def main() -> None:
+    study = load_study_config(ROOT / "config/replication.yaml")
+    runs = pd.read_csv(HERE / "runs.csv")
+    progression = pd.read_csv(HERE / "progression.csv")
+    n = len(study.seeds)
+    shift_sd, delta = detectable_shift(n, np.random.default_rng(20221))
+    parts = [
+        "# Evidence computed from runs.csv and progression.csv\n\n",
+        "Written by `python docs/results/evidence.py`; every number comes from this folder's ",
+        "aggregate tables of the replication study.\n\n",
+        f"R's rank-sum test of {n} against {n} runs detects a normal shift of {shift_sd:g} ",
+        f"pooled standard deviations (Cliff's δ = {delta:.2f}) with {POWER:.0%} power at ",
+        f"α = {ALPHA} (Monte Carlo, {SIMULATIONS} pairs of samples per shift, seed 20221).\n",
+    ]
+    for name, e in study.experiments.items():
+        a, b = e.conditions
+        parts += [
+            f"\n## {e.title}: {a} (A) vs. {b} (B)\n\n",
+            "Rank-sum p of the run means at each generation:\n\n",
+            _table(divergence(progression, a, b)),
+            "\nAt the last generation: the difference that 20 vs 20 runs detect, and the one "
+            "observed:\n\n",
+            _table(detectable(runs, a, b, shift_sd)),
+        ]
+        if e.paper is not None:
+            parts += [
+                "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs:\n\n",
+                _table(against_paper(runs, a, b, e.paper, n)),
+            ]
+    write_text_atomic(HERE / "evidence.md", "".join(parts))
+
+
+if __name__ == "__main__":
+    main()
