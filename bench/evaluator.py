@@ -47,7 +47,8 @@ import numpy as np
 from evomorph.body.grid import place
 from evomorph.body.modules import ModuleType
 from evomorph.brain.weights import CpgWeights
-from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, prepare
+from evomorph.robot import Robot
+from evomorph.sim.evaluator import Evaluator, SimulationSettings, prepare
 from evomorph.sim.random_bodies import random_body
 from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
 from evomorph.sim.timers import python_callbacks_set, timers_off

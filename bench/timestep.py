@@ -20,7 +20,8 @@ import time
 
 import numpy as np
 
-from evomorph.sim.evaluator import Evaluator, Robot, SimulationSettings, load_robot
+from evomorph.robot import Robot, load_robot
+from evomorph.sim.evaluator import Evaluator, SimulationSettings
 from evomorph.sim.random_bodies import random_robot_parts
 from evomorph.sim.terrain import terrain_from_argument
 

@@ -10,6 +10,9 @@ import numpy as np
 import pandas as pd
 
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
+from evomorph.body.grid import place
+from evomorph.body.tree import parse_body
+from evomorph.brain.weights import CpgWeights
 
 SNAKE = {
     "type": "core",
@@ -65,16 +68,17 @@ def write_run(
     path = run_dir / "history.parquet"
     frame.to_parquet(path, index=False)
     last = frame[frame["generation"] == frame["generation"].max()]
+    body = body or SNAKE
     best = {
-        "body": body or SNAKE,
-        "brain": {"own": [], "coupling": []},
+        "body": body,
+        "brain": CpgWeights.random(place(parse_body(body)), np.random.default_rng(seed)).to_dict(),
         "fitness": float(last["fitness"].max()),
         "id": int(last["id"].iloc[0]),
     }
     (run_dir / "best.json").write_text(json.dumps(best))
     individuals = [
         {
-            "body": body or SNAKE,
+            "body": body,
             "brain": best["brain"],
             "id": int(r.id),
             "fitness": float(r.fitness),

@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
-from synthetic_runs import SPIDER, history, write_run
+from synthetic_runs import history, write_run
 
 from evomorph.analysis.aggregate import RunSource, aggregate_runs
 from evomorph.analysis.figures import (
-    load_best,
     plot_descriptor_boxes,
     plot_descriptor_progression,
     plot_progression,
@@ -160,30 +158,6 @@ def test_figures_are_byte_identical_on_rerun(tmp_path: Path) -> None:
         plot_descriptor_boxes(runs, ["a", "c"], [tmp_path / "d.png"])
     with pytest.raises(InputError, match="unsupported figure format"):
         plot_descriptor_boxes(runs, ["a", "b"], [tmp_path / "d.svg"])
-
-
-def test_load_best_picks_the_fittest_of_the_final_population(tmp_path: Path) -> None:
-    final = {
-        "individuals": [
-            {"id": 4, "fitness": 0.5, "body": {"type": "core"}},
-            {"id": 2, "fitness": 0.9, "body": SPIDER},
-            {"id": 1, "fitness": None, "body": {"type": "core"}},  # invalid, as written
-        ]
-    }
-    path = tmp_path / "final_population.json"
-    path.write_text(json.dumps(final))
-    best = load_best(path, seed=3)
-    assert best.fitness == 0.9 and best.body.count() == 9 and best.seed == 3
-    # a population of invalid individuals only: the lowest id, fitness -inf
-    final["individuals"] = [final["individuals"][2], {**final["individuals"][2], "id": 0}]
-    path.write_text(json.dumps(final))
-    best = load_best(path, seed=3)
-    assert best.fitness == -math.inf and best.body.count() == 1
-    path.write_text(
-        json.dumps({"individuals": [{"id": 1, "fitness": "1.0", "body": {"type": "core"}}]})
-    )
-    with pytest.raises(InputError, match=r"individuals\[0\]: 'fitness' must be a number"):
-        load_best(path, seed=3)
 
 
 def test_cli_aggregate_and_stats_write_the_tables(tmp_path: Path, capsys) -> None:

@@ -15,9 +15,9 @@ from evomorph.body.modules import DEFAULT_CATALOGUE
 from evomorph.body.tree import parse_body
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
+from evomorph.robot import Robot
 from evomorph.sim.evaluator import (
     Evaluator,
-    Robot,
     SimulationSettings,
     evaluate_robot,
     make_schedule,

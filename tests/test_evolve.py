@@ -107,8 +107,10 @@ def test_records_have_the_agreed_columns_and_rows(reference):
         h["id"] for h in history if h["generation"] == GENERATIONS
     ]
     assert {"body_genome", "brain_genome", "body", "brain"} <= set(final["individuals"][0])
-    best_fitness = max(e["fitness"] for e in evaluations)
-    assert final["best"]["fitness"] == best_fitness
+    assert final["best_ever"]["fitness"] == max(e["fitness"] for e in evaluations)
+    assert final["best"]["fitness"] == max(
+        h["fitness"] for h in history if h["generation"] == GENERATIONS
+    )
 
 
 def test_same_seed_twice_and_with_two_threads_is_bit_identical(reference, tmp_path):

@@ -32,11 +32,11 @@ from evomorph.config import (  # noqa: E402
 )
 from evomorph.errors import InputError  # noqa: E402
 from evomorph.files import dumps_json, parse_json, parse_yaml  # noqa: E402
+from evomorph.robot import robot_from_dict  # noqa: E402
 from evomorph.sim.evaluator import (  # noqa: E402
     Evaluator,
     SimulationSettings,
     prepare,
-    robot_from_dict,
     run_episode,
 )
 from evomorph.sim.terrain import (  # noqa: E402

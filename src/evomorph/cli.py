@@ -266,8 +266,7 @@ def _figures_descriptors(args: argparse.Namespace) -> None:
 
 
 def _figures_best(args: argparse.Namespace) -> None:
-    from evomorph.analysis.figures import load_best
-    from evomorph.viz.figures import plot_best_bodies
+    from evomorph.viz.figures import load_best, plot_best_bodies
 
     best = []
     for seed, path in args.best:
@@ -461,7 +460,8 @@ def _simulate(args: argparse.Namespace) -> None:
 
     import numpy as np
 
-    from evomorph.sim.evaluator import Evaluator, load_robot
+    from evomorph.robot import load_robot
+    from evomorph.sim.evaluator import Evaluator
 
     terrain, settings = _simulation_inputs(args)
     rng = None if args.random_brain is None else np.random.default_rng(args.random_brain)

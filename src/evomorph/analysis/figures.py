@@ -12,13 +12,10 @@ Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's s
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import seaborn as sns
 from matplotlib.figure import Figure
@@ -26,9 +23,7 @@ from matplotlib.figure import Figure
 from evomorph.analysis.io import FIGURE_FORMATS, save_figure
 from evomorph.analysis.paper import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
-from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
-from evomorph.files import read_json
 
 DPI = 200
 
@@ -220,57 +215,6 @@ def plot_descriptor_boxes(
             fig.suptitle(title)
         fig.tight_layout()
     return save_figures(fig, paths)
-
-
-@dataclass(frozen=True, kw_only=True)
-class BestRun:
-    """The best individual of one run's last generation: its body, fitness and the run's seed."""
-
-    seed: int
-    fitness: float
-    body: BodyNode
-
-
-def _finite_fitness(value: object, where: str) -> float:
-    """A fitness as `final_population.json` writes it: a number, or null for an invalid
-    individual (−inf)."""
-    if value is None:
-        return -math.inf
-    if not isinstance(value, int | float) or isinstance(value, bool):
-        raise InputError(f"{where}: 'fitness' must be a number or null, got {value!r}")
-    return float(value)
-
-
-def load_best(path: str | Path, seed: int) -> BestRun:
-    """The fittest individual of a run's last generation, from its ``final_population.json``
-    (``{"individuals": [{"body", "fitness", "id", ...}]}``; ties: the lower id), or a robot JSON
-    with a ``fitness`` key (``{"body": ..., "brain": ..., "fitness": ...}``)."""
-    p = Path(path)
-    data = read_json(p)
-    if isinstance(data, dict) and "individuals" in data:
-        individuals = data["individuals"]
-        if not isinstance(individuals, list) or not individuals:
-            raise InputError(f"{p}: 'individuals' must be a non-empty list")
-        ranked = []
-        for i, ind in enumerate(individuals):
-            where = f"{p}: individuals[{i}]"
-            if not isinstance(ind, dict) or "body" not in ind:
-                raise InputError(f"{where}: an individual needs a 'body' key")
-            fitness = _finite_fitness(ind.get("fitness"), where)
-            key = -fitness if np.isfinite(fitness) else np.inf
-            ranked.append((key, ind.get("id", i), i))
-        _, _, index = min(ranked)
-        chosen, where = individuals[index], f"{p}: individuals[{index}]"
-    elif isinstance(data, dict) and "body" in data:
-        chosen, where = data, str(p)
-    else:
-        raise InputError(f"{p}: neither a final population ('individuals') nor a robot ('body')")
-    fitness = _finite_fitness(chosen.get("fitness"), where)
-    try:
-        body = parse_body(chosen["body"])
-    except InputError as exc:
-        raise InputError(f"{where}: body: {exc}") from None
-    return BestRun(seed=seed, fitness=fitness, body=body)
 
 
 def plot_parameter_table(rows: Sequence[tuple[str, str]], out: Sequence[str | Path]) -> list[Path]:

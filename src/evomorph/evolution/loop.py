@@ -52,6 +52,7 @@ from evomorph.files import exclusive_lock, remove_temporaries, write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
+from evomorph.robot import BEST_RULE, Robot, fittest
 
 log = logging.getLogger("evomorph.evolve")
 
@@ -156,11 +157,13 @@ class GenerationStats:
 
 @dataclass(kw_only=True)
 class EvolutionResult:
-    """What `evolve` returns: the best individual ever and per-generation statistics of this
+    """What `evolve` returns: the run's best individual (`evomorph.robot.BEST_RULE`), the
+    fittest ever evaluated, the final population and per-generation statistics of this
     invocation (a resumed run reports only the generations it ran)."""
 
     out_dir: Path
     best: Individual
+    best_ever: Individual
     population: list[Individual]
     resumed_from: int | None
     generations: list[GenerationStats] = field(default_factory=list)
@@ -200,7 +203,8 @@ class _Run:
         self.generation = -1
         self.next_id = 0
         self.population: list[Individual] = []
-        self.best: Individual | None = None
+        #: The fittest individual ever evaluated (the first on a tie); the state file's "best".
+        self.best_ever: Individual | None = None
         #: This process's software, and every distinct one that worked on this run (started
         #: it, resumed it, wrote its outputs), in order: recorded, never part of the identity.
         self.software = software()
@@ -287,8 +291,8 @@ class _Run:
             ind.reason = str(res.reason or "")
             if not ind.valid:
                 log.info("individual %d is invalid: %s", ind.id, ind.reason or "NaN fitness")
-            if self.best is None or ind.fitness > self.best.fitness:
-                self.best = ind
+            if self.best_ever is None or ind.fitness > self.best_ever.fitness:
+                self.best_ever = ind
         return elapsed
 
     # -- state ----------------------------------------------------------------------------
@@ -306,7 +310,7 @@ class _Run:
             write_state(self.state_path, json.dumps(start, allow_nan=True, separators=(",", ":")))
         self.evaluations.append(i.evaluation_row() for i in born)
         self.history.append(i.history_row(self.generation) for i in self.population)
-        assert self.best is not None
+        assert self.best_ever is not None
         head = {
             **new_state_header(self.identity),
             "generation": self.generation,
@@ -326,7 +330,7 @@ class _Run:
         population = ",".join(ind.state_json() for ind in self.population)
         write_state(
             self.state_path,
-            f'{text[:-1]},"population":[{population}],"best":{self.best.state_json()}}}',
+            f'{text[:-1]},"population":[{population}],"best":{self.best_ever.state_json()}}}',
         )
 
     def _individual_from(self, data: Mapping[str, Any]) -> Individual:
@@ -382,7 +386,7 @@ class _Run:
             self.body_space.restore_tracker(state["trackers"]["body"])
             self.brain_space.restore_tracker(state["trackers"]["brain"])
             self.population = [self._individual_from(d) for d in state["population"]]
-            self.best = self._individual_from(state["best"])
+            self.best_ever = self._individual_from(state["best"])
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise InputError(
                 f"{self.state_path}: the state file is corrupt ({exc!r}); {self.recovery}"
@@ -408,7 +412,7 @@ class _Run:
     # -- outputs --------------------------------------------------------------------------
 
     def finish(self) -> None:
-        assert self.best is not None
+        assert self.best_ever is not None
         write_parquet(self.history.rows(), HISTORY_SCHEMA, self.out_dir / "history.parquet")
         write_parquet(
             self.evaluations.rows(), EVALUATIONS_SCHEMA, self.out_dir / "evaluations.parquet"
@@ -420,13 +424,22 @@ class _Run:
             "software_history": self.software_history,
             "individuals": [ind.to_dict(exact=False) for ind in self.population],
         }
-        final["best"] = self.best.to_dict(exact=False)
+        best = self.run_best()
+        final["best_rule"] = BEST_RULE
+        final["best"] = best.to_dict(exact=False)
+        final["best_ever"] = self.best_ever.to_dict(exact=False)
         write_text_atomic(
             self.out_dir / "final_population.json", json.dumps(final, indent=1) + "\n"
         )
         # best.json is the plain robot JSON that `evomorph simulate` reads.
-        best = {"body": self.best.body.to_dict(), "brain": self.best.brain.to_dict()}
-        write_text_atomic(self.out_dir / "best.json", json.dumps(best, indent=1) + "\n")
+        robot = Robot(best.body, best.brain).to_dict()
+        write_text_atomic(self.out_dir / "best.json", json.dumps(robot, indent=1) + "\n")
+
+    def run_best(self) -> Individual:
+        """The run's best individual (`evomorph.robot.BEST_RULE`): the fittest of the current
+        (at the end: the final) generation, the lowest id on a tie."""
+        pop = self.population
+        return pop[fittest([(ind.fitness, ind.id) for ind in pop])]
 
     # -- the loop -------------------------------------------------------------------------
 
@@ -502,10 +515,11 @@ class _Run:
             stats.append(self._stats(generation, len(born), time.perf_counter() - t0, t_eval))
             self._log(stats[-1], started, len(stats))
         self.finish()
-        assert self.best is not None
+        assert self.best_ever is not None
         return EvolutionResult(
             out_dir=self.out_dir,
-            best=self.best,
+            best=self.run_best(),
+            best_ever=self.best_ever,
             population=list(self.population),
             resumed_from=resumed,
             generations=stats,

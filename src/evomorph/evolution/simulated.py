@@ -18,7 +18,8 @@ from evomorph.body.tree import BodyNode
 from evomorph.brain.weights import CpgWeights
 from evomorph.evolution.loop import EvolutionResult, evolve
 from evomorph.evolution.settings import EvolutionSettings
-from evomorph.sim.evaluator import EvaluationResult, Evaluator, Robot, SimulationSettings
+from evomorph.robot import Robot
+from evomorph.sim.evaluator import EvaluationResult, Evaluator, SimulationSettings
 from evomorph.sim.terrain import Terrain
 
 

@@ -38,12 +38,11 @@ from evomorph import limits
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
 from evomorph.body.modules import ACTUATED_TYPES, DEFAULT_CATALOGUE, MAX_MODULES, ModuleCatalogue
-from evomorph.body.tree import BodyError, BodyNode
+from evomorph.body.tree import BodyError
 from evomorph.brain.cpg import control_ticks, cpg_outputs, heading_error, steering_factor
-from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
-from evomorph.files import read_json
 from evomorph.fitness import directed_locomotion, path_length_m
+from evomorph.robot import Robot
 from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model
 from evomorph.sim.mjlog import route_warnings
 from evomorph.sim.timers import timers_off
@@ -146,14 +145,6 @@ class SimulationSettings:
     def samples(self) -> int:
         """Core position samples per episode, t = 0 included (151 for 30 s at 5 Hz)."""
         return math.floor(self.seconds * self.sample_hz + 1e-9) + 1
-
-
-@dataclass(frozen=True)
-class Robot:
-    """A robot to evaluate: its body tree and the CPG weights of its brain."""
-
-    body: BodyNode
-    brain: CpgWeights
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -504,49 +495,3 @@ class Evaluator:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def robot_from_dict(data: Any, *, rng: np.random.Generator | None = None) -> Robot:
-    """A `Robot` from ``{"body": <body JSON>, "brain": <CpgWeights JSON>}``, or from a bare body
-    JSON when ``rng`` is given (its CPG weights are then drawn with `CpgWeights.random`; a
-    robot file without a brain also takes random weights from ``rng``)."""
-    from evomorph.body.tree import parse_body
-
-    if not isinstance(data, dict):
-        raise InputError(f"a robot must be a JSON object, got {type(data).__name__}")
-    if "body" in data:
-        unknown = set(data) - {"body", "brain"}
-        if unknown:
-            raise InputError(f"unknown robot key(s) {sorted(unknown)}; allowed: body, brain")
-        tree = parse_body(data["body"])
-        brain_data = data.get("brain")
-    else:
-        tree = parse_body(data)
-        brain_data = None
-    if brain_data is None:
-        if rng is None:
-            raise InputError(
-                "no 'brain' given: use {'body': ..., 'brain': ...} or draw random CPG weights "
-                "(--random-brain SEED)"
-            )
-        try:
-            body = place(tree)
-        except BodyError as exc:
-            raise InputError(f"body: {exc}") from None
-        return Robot(tree, CpgWeights.random(body, rng))
-    brain = CpgWeights.from_dict(brain_data)
-    try:
-        body = place(tree)
-    except BodyError as exc:
-        raise InputError(f"body: {exc}") from None
-    brain.check_matches(body)
-    return Robot(tree, brain)
-
-
-def load_robot(path: str, *, rng: np.random.Generator | None = None) -> Robot:
-    """A `Robot` from a JSON file (see `robot_from_dict`); errors name the file."""
-    data = read_json(path)
-    try:
-        return robot_from_dict(data, rng=rng)
-    except InputError as exc:
-        raise InputError(f"{path}: {exc}") from None

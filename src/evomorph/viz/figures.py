@@ -9,18 +9,38 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
 
-from evomorph.analysis.figures import BestRun, check_outputs, figure_style, save_figures
+from evomorph.analysis.figures import check_outputs, figure_style, save_figures
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
-from evomorph.body.tree import parse_body
+from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
+from evomorph.robot import read_recorded_robot
 from evomorph.viz.drawing import draw_bodies, draw_body
 from evomorph.viz.hillshade import height_range_cm, hillshade
+
+
+@dataclass(frozen=True, kw_only=True)
+class BestRun:
+    """The best robot of one run (`evomorph.robot.BEST_RULE`): its body, its recorded fitness
+    (−inf: invalid) and the run's seed."""
+
+    seed: int
+    fitness: float
+    body: BodyNode
+
+
+def load_best(path: str | Path, seed: int) -> BestRun:
+    """The best robot of a run from its ``final_population.json`` (the fittest of the final
+    generation, the lower id on a tie; `evomorph.robot.read_recorded_robot`), or a robot JSON
+    with a ``fitness`` key (``{"body": ..., "brain": ..., "fitness": ...}``)."""
+    recorded = read_recorded_robot(path)
+    return BestRun(seed=seed, fitness=recorded.fitness, body=recorded.body)
 
 
 def plot_best_bodies(

@@ -14,7 +14,8 @@ from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.brain.weights import CpgWeights
-from evomorph.sim.evaluator import Robot, SimulationSettings
+from evomorph.robot import Robot
+from evomorph.sim.evaluator import SimulationSettings
 from evomorph.sim.mjcf import build_model
 from evomorph.viz.frames import (
     FrameRenderer,
