@@ -255,3 +255,66 @@ def test_a_negative_seed_is_named_as_the_seed() -> None:
     settings = run_settings(validate_config(minimal()), "a")
     with pytest.raises(InputError, match="the run seed must be >= 0, got -1"):
         study_of_run(settings, "a", -1)
+
+
+def test_one_config_hierarchy_the_study_holds_the_settings_themselves() -> None:
+    """The study's ``evolution`` and ``simulation`` are the EA's and the evaluator's own
+    settings types (each field declared once); a run's settings add only what is its own."""
+    import dataclasses
+
+    from evomorph.body.modules import DEFAULT_CATALOGUE
+    from evomorph.evolution.settings import EASettings, EvolutionSettings
+    from evomorph.sim.evaluator import SimulationSettings
+
+    study = study_config_from_dict(minimal(evolution={"generations": 7}))
+    assert type(study.evolution) is EASettings and type(study.simulation) is SimulationSettings
+    assert study.simulation.catalogue == DEFAULT_CATALOGUE
+    run = study.evolution_settings("b", seed=3)
+    assert run == EvolutionSettings(
+        population_size=100,
+        offspring_size=50,
+        generations=7,
+        seed=3,
+        condition="b",
+        modules=(ModuleType.BRICK, ModuleType.HINGE, ModuleType.LINEAR_ACTUATOR),
+    )
+    shared = {f.name for f in dataclasses.fields(EASettings)}
+    assert {f.name for f in dataclasses.fields(EvolutionSettings)} - shared == {
+        "seed",
+        "condition",
+        "modules",
+    }
+    b = study.simulation_settings("b")
+    assert b == dataclasses.replace(study.simulation, catalogue=study.conditions["b"].catalogue)
+    assert b.catalogue != DEFAULT_CATALOGUE
+
+
+def test_the_linear_actuator_overrides_have_one_mapping() -> None:
+    """Config key -> `LinearActuatorSpec` field -> flag, in one table: the schema's keys are its
+    keys, and a condition's block resizes the module as `resized` does with the fields."""
+    from evomorph.body.modules import (
+        DEFAULT_CATALOGUE,
+        LA_OVERRIDES,
+        catalogue_with_linear_actuator,
+    )
+    from evomorph.config import config_schema
+
+    schema = config_schema()["$defs"]["linear_actuator"]["properties"]
+    assert [o.key for o in LA_OVERRIDES] == list(schema)
+    assert [o.flag for o in LA_OVERRIDES] == [
+        "--la-length",
+        "--la-stroke",
+        "--la-mass",
+        "--la-force",
+    ]
+    block = {"force_n": 2.0, "stroke_m": 0.1, "length_m": 0.12, "mass_kg": 0.05}
+    la = catalogue_with_linear_actuator(block).linear_actuator
+    assert la == DEFAULT_CATALOGUE.linear_actuator.resized(
+        max_force_n=2.0, stroke_m=0.1, length_m=0.12, mass_kg=0.05
+    )
+    assert study_config_from_dict(minimal()).conditions["b"].catalogue.linear_actuator == (
+        DEFAULT_CATALOGUE.linear_actuator.resized(max_force_n=2.0, stroke_m=0.1, length_m=0.12)
+    )
+    assert catalogue_with_linear_actuator({}) is DEFAULT_CATALOGUE
+    with pytest.raises(InputError, match=r"unknown linear actuator key\(s\) \['max_force_n'\]"):
+        catalogue_with_linear_actuator({"max_force_n": 2.0})

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -413,6 +414,27 @@ def test_draw_modules(project: Path) -> None:
     _run_rule_alone(project, "draw_modules", "results/figures/modules.png")
     image = _check_png(project / "results/figures/modules.png", min_width=2000)
     assert image.shape[1] == pytest.approx(5 * 2.2 * 200, abs=2)  # C, B, A1, A2, LA
+
+
+def test_a_conditions_linear_actuator_reaches_the_figures_as_the_config_builds_it(
+    project: Path,
+) -> None:
+    """common.smk writes a condition's linear_actuator block as --la-* flags by the one mapping
+    (`evomorph.body.modules.LA_OVERRIDES`), and the CLI reads them back into the catalogue
+    that the config builds for that condition."""
+    from evomorph.cli import _catalogue_from_args, build_parser
+    from evomorph.config import study_config_from_dict
+
+    override = "conditions={plain_la: {linear_actuator: {length_m: 0.1, stroke_m: 0.05}}}"
+    dry = _snakemake(project, "results/figures/modules.png", "-n", "-p", "--config", override)
+    (command,) = [line for line in dry.stdout.splitlines() if "evomorph figures modules" in line]
+    flags = re.findall(r"--la-[a-z]+ \S+", command)
+    assert flags == ["--la-force 2.0", "--la-length 0.1", "--la-stroke 0.05"]
+    argv = ["figures", "modules", *" ".join(flags).split(), "--out", "modules.png"]
+    cfg = yaml.safe_load(TINY.read_text())
+    cfg["conditions"]["plain_la"]["linear_actuator"].update(length_m=0.1, stroke_m=0.05)
+    expected = study_config_from_dict(cfg).simulation_settings("plain_la").catalogue
+    assert _catalogue_from_args(build_parser().parse_args(argv)) == expected
 
 
 def test_tabulate_ea_parameters(project: Path) -> None:

@@ -11,10 +11,14 @@ import argparse
 import math
 import sys
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 from evomorph import limits
 from evomorph.errors import InputError
 from evomorph.files import check_output_file, dumps_json
+
+if TYPE_CHECKING:
+    from evomorph.body.modules import LinearActuatorOverride, ModuleCatalogue
 
 
 def _number(bound: str | limits.Bound, *, integer: bool | None = None) -> Callable[[str], float]:
@@ -68,47 +72,41 @@ def _draw(args: argparse.Namespace) -> None:
 # --- analysis: aggregate, stats, figures (docs/method.md §13) ---------------------------------
 
 
-def _catalogue_from_args(args: argparse.Namespace):
-    from evomorph.body.modules import DEFAULT_CATALOGUE
+def _catalogue_from_args(args: argparse.Namespace) -> ModuleCatalogue:
+    """The module catalogue of the ``--la-*`` flags (`evomorph.body.modules.LA_OVERRIDES`)."""
+    from evomorph.body.modules import LA_OVERRIDES, catalogue_with_linear_actuator
 
-    overrides = {
-        key: value
-        for key, value in (
-            ("length_m", args.la_length),
-            ("stroke_m", args.la_stroke),
-            ("mass_kg", args.la_mass),
-            ("max_force_n", args.la_force),
-        )
-        if value is not None
-    }
-    if not overrides:
-        return DEFAULT_CATALOGUE
+    given = {o.key: getattr(args, _la_dest(o)) for o in LA_OVERRIDES}
+    overrides = {key: value for key, value in given.items() if value is not None}
     try:
-        return DEFAULT_CATALOGUE.with_linear_actuator(**overrides)
+        return catalogue_with_linear_actuator(overrides)
     except ValueError as exc:
         raise InputError(f"--la-*: {exc}") from None
 
 
+def _la_dest(override: LinearActuatorOverride) -> str:
+    return f"la_{override.key}"
+
+
 def _la_given(args: argparse.Namespace) -> list[str]:
-    return [
-        flag
-        for flag, value in (
-            ("--la-length", args.la_length),
-            ("--la-stroke", args.la_stroke),
-            ("--la-mass", args.la_mass),
-            ("--la-force", args.la_force),
-        )
-        if value is not None
-    ]
+    from evomorph.body.modules import LA_OVERRIDES
+
+    return [o.flag for o in LA_OVERRIDES if getattr(args, _la_dest(o)) is not None]
 
 
 def _add_catalogue_args(p: argparse.ArgumentParser) -> None:
+    from evomorph.body.modules import LA_OVERRIDES
+
     g = p.add_argument_group("linear actuator overrides (default: the reference module)")
-    la = "conditions.*.linear_actuator"
-    g.add_argument("--la-length", type=_number(f"{la}.length_m"), metavar="M", help="length, m")
-    g.add_argument("--la-stroke", type=_number(f"{la}.stroke_m"), metavar="M", help="stroke, m")
-    g.add_argument("--la-mass", type=_number(f"{la}.mass_kg"), metavar="KG", help="mass, kg")
-    g.add_argument("--la-force", type=_number(f"{la}.force_n"), metavar="N", help="force limit, N")
+    for o in LA_OVERRIDES:
+        unit = limits.BOUNDS[o.bound_key].unit
+        g.add_argument(
+            o.flag,
+            dest=_la_dest(o),
+            type=_number(o.bound_key),
+            metavar=unit.upper(),
+            help=f"{o.description}, {unit}",
+        )
 
 
 def _parse_run_arg(values: Sequence[str]):

@@ -11,6 +11,7 @@ study before its first job.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -21,12 +22,12 @@ from typing import TYPE_CHECKING, Any
 
 import jsonschema
 
-from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
+from evomorph.body.modules import ModuleCatalogue, ModuleType, catalogue_with_linear_actuator
 from evomorph.errors import InputError
 from evomorph.files import parse_json, parse_yaml, read_text
 
 if TYPE_CHECKING:
-    from evomorph.evolution.settings import EvolutionSettings
+    from evomorph.evolution.settings import EASettings, EvolutionSettings
     from evomorph.sim.evaluator import SimulationSettings
     from evomorph.sim.terrain import Terrain
 
@@ -188,38 +189,6 @@ class ExperimentConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class EvolutionConfig:
-    """The (mu + lambda) EA: population size mu, offspring lambda, generations, how the runs'
-    random streams are seeded (``random_streams``: independent or common), and the reference
-    code's bugs to reproduce (`evomorph.evolution.settings.REFERENCE_BUGS`)."""
-
-    population_size: int
-    offspring_size: int
-    generations: int
-    initial_mutations: int
-    random_streams: str
-    reference_bugs: tuple[str, ...]
-
-    @property
-    def crossover(self) -> bool:
-        """NEAT crossover, unless the reference's ``copy_parent_1`` is reproduced."""
-        return "copy_parent_1" not in self.reference_bugs
-
-
-@dataclass(frozen=True, kw_only=True)
-class SimulationConfig:
-    """Evaluation settings: seconds (s), time step (s), rates (Hz), target angle (rad)."""
-
-    seconds: float
-    timestep_s: float
-    control_hz: float
-    sample_hz: float
-    target_angle_rad: float
-    steering: bool
-    fitness_cap: float | None
-
-
-@dataclass(frozen=True, kw_only=True)
 class VideosConfig:
     """The videos of each condition's best robots: in the default target or not (``enabled``),
     seconds (s), frames per second (Hz), frame size (width, height; px), how many of a
@@ -252,8 +221,11 @@ class StudyConfig:
 
     seeds: tuple[int, ...]
     threads: int
-    evolution: EvolutionConfig
-    simulation: SimulationConfig
+    #: The EA that every run shares; `evolution_settings` adds a run's seed, condition, modules.
+    evolution: EASettings
+    #: How every robot is simulated, with the reference module catalogue; a condition's
+    #: (`simulation_settings`) has its own linear actuator.
+    simulation: SimulationSettings
     terrains: Mapping[str, TerrainConfig]
     conditions: Mapping[str, ConditionConfig]
     experiments: Mapping[str, ExperimentConfig]
@@ -269,22 +241,10 @@ class StudyConfig:
 
     def evolution_settings(self, condition: str, seed: int) -> EvolutionSettings:
         """The EA's settings for one run (condition, seed)."""
-        from evomorph.evolution.settings import EvolutionSettings
-
         if seed < 0:
             raise InputError(f"the run seed must be >= 0, got {seed}")
-        ev = self.evolution
-        return EvolutionSettings(
-            population_size=ev.population_size,
-            offspring_size=ev.offspring_size,
-            generations=ev.generations,
-            seed=seed,
-            condition=self.condition(condition).name,
-            random_streams=ev.random_streams,
-            reference_bugs=ev.reference_bugs,
-            initial_mutations=ev.initial_mutations,
-            modules=self.condition(condition).modules,
-        )
+        c = self.condition(condition)
+        return self.evolution.for_run(seed=seed, condition=c.name, modules=c.modules)
 
     def terrain_of(self, condition: str) -> Terrain:
         """The terrain of one condition, built from its config entry."""
@@ -292,28 +252,7 @@ class StudyConfig:
 
     def simulation_settings(self, condition: str) -> SimulationSettings:
         """The evaluator's settings for one condition (its module catalogue included)."""
-        from evomorph.sim.evaluator import SimulationSettings
-
-        s = self.simulation
-        return SimulationSettings(
-            seconds=s.seconds,
-            timestep_s=s.timestep_s,
-            control_hz=s.control_hz,
-            sample_hz=s.sample_hz,
-            target_angle_rad=s.target_angle_rad,
-            steering=s.steering,
-            fitness_cap=s.fitness_cap,
-            catalogue=self.condition(condition).catalogue,
-            la_target_metres="la_target_metres" in self.evolution.reference_bugs,
-        )
-
-
-_LA_KEYS = {
-    "length_m": "length_m",
-    "stroke_m": "stroke_m",
-    "mass_kg": "mass_kg",
-    "force_n": "max_force_n",
-}
+        return dataclasses.replace(self.simulation, catalogue=self.condition(condition).catalogue)
 
 
 def _check_paper_conditions(
@@ -359,13 +298,8 @@ def study_config_from_dict(data: Any) -> StudyConfig:
                 f"config key conditions.{name}.terrain: unknown terrain {c['terrain']!r}; "
                 f"defined: {', '.join(terrains)}"
             )
-        overrides = {_LA_KEYS[k]: v for k, v in c.get("linear_actuator", {}).items()}
         try:
-            catalogue = (
-                DEFAULT_CATALOGUE.with_linear_actuator(**overrides)
-                if overrides
-                else DEFAULT_CATALOGUE
-            )
+            catalogue = catalogue_with_linear_actuator(c.get("linear_actuator", {}))
         except ValueError as exc:
             raise InputError(f"config key conditions.{name}.linear_actuator: {exc}") from None
         conditions[name] = ConditionConfig(
@@ -395,19 +329,12 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             headline=e["headline"],
             paper=e.get("paper"),
         )
+    from evomorph.evolution.settings import EASettings
+    from evomorph.sim.evaluator import SimulationSettings
+
     ev, sim, an, vid = cfg["evolution"], cfg["simulation"], cfg["analysis"], cfg["videos"]
-    study = StudyConfig(
-        seeds=tuple(cfg["seeds"]),
-        threads=cfg["threads"],
-        evolution=EvolutionConfig(
-            population_size=ev["population_size"],
-            offspring_size=ev["offspring_size"],
-            generations=ev["generations"],
-            initial_mutations=ev["initial_mutations"],
-            random_streams=ev["random_streams"],
-            reference_bugs=tuple(ev["reference_bugs"]),
-        ),
-        simulation=SimulationConfig(
+    try:
+        simulation = SimulationSettings(
             seconds=sim["seconds"],
             timestep_s=sim["timestep_s"],
             control_hz=sim["control_hz"],
@@ -415,7 +342,26 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             target_angle_rad=math.radians(sim["target_angle_deg"]),
             steering=sim["steering"],
             fitness_cap=sim["fitness_cap"],
-        ),
+            la_target_metres="la_target_metres" in ev["reference_bugs"],
+        )
+    except InputError as exc:
+        raise _in_section("simulation", exc) from None
+    try:
+        evolution = EASettings(
+            population_size=ev["population_size"],
+            offspring_size=ev["offspring_size"],
+            generations=ev["generations"],
+            initial_mutations=ev["initial_mutations"],
+            random_streams=ev["random_streams"],
+            reference_bugs=tuple(ev["reference_bugs"]),
+        )
+    except InputError as exc:
+        raise _in_section("evolution", exc) from None
+    study = StudyConfig(
+        seeds=tuple(cfg["seeds"]),
+        threads=cfg["threads"],
+        evolution=evolution,
+        simulation=simulation,
         terrains=terrains,
         conditions=conditions,
         experiments=experiments,

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
+from evomorph.body.modules import LA_OVERRIDES
 from evomorph.config import (
     merge_config,
     run_settings,
@@ -188,14 +189,10 @@ def palette_arg():
 
 
 def la_args(condition_name):
-    """``--la-*`` overrides of a condition's linear actuator ('' for the reference module)."""
+    """``--la-*`` overrides of a condition's linear actuator ('' for the reference module;
+    evomorph.body.modules.LA_OVERRIDES maps the config keys to the flags)."""
     la = config["conditions"][condition_name].get("linear_actuator", {})
-    flags = {
-        "length_m": "--la-length",
-        "stroke_m": "--la-stroke",
-        "mass_kg": "--la-mass",
-    }
-    flags["force_n"] = "--la-force"
+    flags = {o.key: o.flag for o in LA_OVERRIDES}
     return " ".join(f"{flags[k]} {v}" for k, v in sorted(la.items()))
 
 

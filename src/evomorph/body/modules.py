@@ -9,6 +9,7 @@ its up axis U.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
@@ -139,13 +140,9 @@ class LinearActuatorSpec:
         stroke = self.stroke_m if stroke_m is None else stroke_m
         mass = self.mass_kg if mass_kg is None else mass_kg
         force = self.max_force_n if max_force_n is None else max_force_n
-        for name, key, value in (
-            ("length_m", "length_m", length),
-            ("stroke_m", "stroke_m", stroke),
-            ("mass_kg", "mass_kg", mass),
-            ("max_force_n", "force_n", force),
-        ):
-            limits.check(f"conditions.*.linear_actuator.{key}", value, f"linear actuator {name}")
+        values = {"length_m": length, "stroke_m": stroke, "mass_kg": mass, "max_force_n": force}
+        for o in LA_OVERRIDES:
+            limits.check(o.bound_key, values[o.field], f"linear actuator {o.field}")
         if stroke > length:
             raise InputError(
                 f"linear actuator stroke_m: {stroke!r} m is longer than its length_m "
@@ -194,3 +191,51 @@ class ModuleCatalogue:
 
 
 DEFAULT_CATALOGUE = ModuleCatalogue()
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinearActuatorOverride:
+    """A parameter of the linear actuator that a condition may set: its key in a condition's
+    ``linear_actuator`` block of a study config, the `LinearActuatorSpec` field (and
+    `LinearActuatorSpec.resized` keyword) it sets, the ``evomorph`` flag that gives it, and
+    what it is (its unit: `evomorph.limits.BOUNDS` at `bound_key`)."""
+
+    key: str
+    field: str
+    flag: str
+    description: str
+
+    @property
+    def bound_key(self) -> str:
+        """Its key in `evomorph.limits.BOUNDS`."""
+        return f"conditions.*.linear_actuator.{self.key}"
+
+
+#: The one mapping of the linear actuator's overrides: config key, spec field, CLI flag.
+LA_OVERRIDES: tuple[LinearActuatorOverride, ...] = (
+    LinearActuatorOverride(
+        key="length_m", field="length_m", flag="--la-length", description="length"
+    ),
+    LinearActuatorOverride(
+        key="stroke_m", field="stroke_m", flag="--la-stroke", description="stroke"
+    ),
+    LinearActuatorOverride(key="mass_kg", field="mass_kg", flag="--la-mass", description="mass"),
+    LinearActuatorOverride(
+        key="force_n", field="max_force_n", flag="--la-force", description="force limit"
+    ),
+)
+
+
+def catalogue_with_linear_actuator(overrides: Mapping[str, float]) -> ModuleCatalogue:
+    """`DEFAULT_CATALOGUE` with its linear actuator resized by ``overrides``, keyed as a
+    condition's ``linear_actuator`` block is (the keys of `LA_OVERRIDES`); `DEFAULT_CATALOGUE`
+    itself for none. `InputError` for an unknown key or a value out of bounds."""
+    fields = {o.key: o.field for o in LA_OVERRIDES}
+    unknown = sorted(set(overrides) - fields.keys())
+    if unknown:
+        raise InputError(f"unknown linear actuator key(s) {unknown}; allowed: {', '.join(fields)}")
+    if not overrides:
+        return DEFAULT_CATALOGUE
+    return DEFAULT_CATALOGUE.with_linear_actuator(
+        **{fields[key]: value for key, value in overrides.items()}
+    )

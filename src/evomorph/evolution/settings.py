@@ -1,11 +1,12 @@
-"""Settings of one evolution run (the CLI maps the study config onto them)."""
+"""Settings of the EA: a study's (`EASettings`, its config's ``evolution`` section) and one
+run's (`EvolutionSettings`: those and the run's seed, condition and module types)."""
 
 from __future__ import annotations
 
 import hashlib
 import json
 import random
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from evomorph import limits
 from evomorph.body.modules import ModuleType
@@ -37,29 +38,25 @@ REFERENCE_BUGS: dict[str, str] = {
 
 
 @dataclass(frozen=True, kw_only=True)
-class EvolutionSettings:
-    """A steady-state (mu + lambda) run of one condition and one seed (docs/method.md §10).
-
-    ``modules``: the module types the body CPPN may place (a linear actuator only if listed).
-    ``condition`` and ``random_streams``: see `random_state`.
-    ``reference_bugs``: names of `REFERENCE_BUGS` to reproduce (stored sorted).
-    """
+class EASettings:
+    """The (mu + lambda) EA of a study, what all its runs share (docs/method.md §10): population
+    size mu, offspring lambda, generations, initial mutations of a genome, how the runs' random
+    streams are seeded (``random_streams``: independent or common, see
+    `EvolutionSettings.random_state`), the reference code's bugs to reproduce
+    (``reference_bugs``: names of `REFERENCE_BUGS`, stored sorted) and the CPPN operators.
+    A study config's ``evolution`` section; `for_run` gives the settings of one run."""
 
     population_size: int
     offspring_size: int
     generations: int
-    seed: int
-    condition: str = ""
     random_streams: str = "independent"
     reference_bugs: tuple[str, ...] = ()
     initial_mutations: int = 10
-    modules: tuple[ModuleType, ...] = (ModuleType.BRICK, ModuleType.HINGE)
     operators: CppnOperators = field(default_factory=CppnOperators)
 
     def __post_init__(self) -> None:
         for name in ("population_size", "offspring_size", "generations", "initial_mutations"):
             limits.check(f"evolution.{name}", getattr(self, name), f"evolution.{name}")
-        limits.check("seeds[*]", self.seed, "evolution seed")
         if isinstance(self.reference_bugs, str) or not all(
             isinstance(b, str) for b in self.reference_bugs
         ):
@@ -73,14 +70,48 @@ class EvolutionSettings:
                 f"{', '.join(REFERENCE_BUGS)}"
             )
         object.__setattr__(self, "reference_bugs", tuple(sorted(set(self.reference_bugs))))
-        object.__setattr__(self, "modules", tuple(ModuleType(m) for m in self.modules))
-        if not self.modules or ModuleType.CORE in self.modules:
-            raise InputError("evolution modules must list brick/hinge/linear_actuator types")
         if self.random_streams not in RANDOM_STREAMS:
             raise InputError(
                 f"evolution random_streams must be one of {', '.join(RANDOM_STREAMS)}, "
                 f"got {self.random_streams!r}"
             )
+
+    @property
+    def crossover(self) -> bool:
+        """NEAT crossover of the two parents, unless ``copy_parent_1`` is reproduced."""
+        return "copy_parent_1" not in self.reference_bugs
+
+    @property
+    def cppn_bugs(self) -> frozenset[str]:
+        """The listed bugs that the CPPN spaces reproduce."""
+        return frozenset(self.reference_bugs) & CPPN_REFERENCE_BUGS.keys()
+
+    def for_run(
+        self, *, seed: int, condition: str, modules: tuple[ModuleType, ...]
+    ) -> EvolutionSettings:
+        """The settings of the run (``condition``, ``seed``) whose body CPPN places
+        ``modules``."""
+        shared = {f.name: getattr(self, f.name) for f in fields(EASettings)}
+        return EvolutionSettings(**shared, seed=seed, condition=condition, modules=modules)
+
+
+@dataclass(frozen=True, kw_only=True)
+class EvolutionSettings(EASettings):
+    """A steady-state (mu + lambda) run of one condition and one seed: the study's
+    `EASettings` and the run's own ``seed``, ``condition`` (see `random_state`) and
+    ``modules`` (the module types the body CPPN may place; a linear actuator only if
+    listed)."""
+
+    seed: int
+    condition: str = ""
+    modules: tuple[ModuleType, ...] = (ModuleType.BRICK, ModuleType.HINGE)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        limits.check("seeds[*]", self.seed, "evolution seed")
+        object.__setattr__(self, "modules", tuple(ModuleType(m) for m in self.modules))
+        if not self.modules or ModuleType.CORE in self.modules:
+            raise InputError("evolution modules must list brick/hinge/linear_actuator types")
         if not isinstance(self.condition, str):
             raise InputError(f"evolution condition must be a name, got {self.condition!r}")
 
@@ -97,16 +128,6 @@ class EvolutionSettings:
         text = json.dumps(["evomorph", self.condition, self.seed, stream])
         digest = hashlib.sha256(text.encode()).digest()
         return random.Random(int.from_bytes(digest, "big")).getstate()
-
-    @property
-    def crossover(self) -> bool:
-        """NEAT crossover of the two parents, unless ``copy_parent_1`` is reproduced."""
-        return "copy_parent_1" not in self.reference_bugs
-
-    @property
-    def cppn_bugs(self) -> frozenset[str]:
-        """The listed bugs that the CPPN spaces reproduce."""
-        return frozenset(self.reference_bugs) & CPPN_REFERENCE_BUGS.keys()
 
     def identity(self) -> dict[str, object]:
         """Everything that determines the run's results, as JSON-ready data."""
