@@ -166,11 +166,11 @@ def test_unknown_renderer_is_an_input_error(tmp_path: Path) -> None:
 
 
 def test_frame_label_names_the_robot_and_its_recorded_fitness() -> None:
-    from evomorph.cli import _robot_label
+    from evomorph.cli.render import robot_label
     from evomorph.viz.ranking import RankedRobot
 
     def label(source: str, fitness: float) -> str:
-        return _robot_label(RankedRobot(robot=None, fitness=fitness, source=source))
+        return robot_label(RankedRobot(robot=None, fitness=fitness, source=source))
 
     assert label("runs/plain_3/best.json", 1.23456) == "plain_3  f = 1.23"
     assert label("robots/snake.json", float("-inf")) == "snake"  # nothing recorded

@@ -391,12 +391,12 @@ def test_a_file_size_limit_in_a_real_process_is_one_line_then_resume_is_identica
 
 
 def test_an_unmapped_os_error_is_still_one_line(monkeypatch, capsys) -> None:
-    import evomorph.cli as cli_module
+    import evomorph.cli.body as cli_body
 
     def describe(args):
         raise OSError(errno.EIO, os.strerror(errno.EIO), "/some/where.json")
 
-    monkeypatch.setattr(cli_module, "_describe", describe)
+    monkeypatch.setattr(cli_body, "_describe", describe)
     assert main(["describe", "x.json"]) == 2
     assert capsys.readouterr().err == (
         "evomorph describe: error: /some/where.json: Input/output error\n"

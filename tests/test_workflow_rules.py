@@ -422,7 +422,8 @@ def test_a_conditions_linear_actuator_reaches_the_figures_as_the_config_builds_i
     """common.smk writes a condition's linear_actuator block as --la-* flags by the one mapping
     (`evomorph.body.modules.LA_OVERRIDES`), and the CLI reads them back into the catalogue
     that the config builds for that condition."""
-    from evomorph.cli import _catalogue_from_args, build_parser
+    from evomorph.cli import build_parser
+    from evomorph.cli.options import catalogue_from_args
     from evomorph.config import study_config_from_dict
 
     override = "conditions={plain_la: {linear_actuator: {length_m: 0.1, stroke_m: 0.05}}}"
@@ -434,7 +435,7 @@ def test_a_conditions_linear_actuator_reaches_the_figures_as_the_config_builds_i
     cfg = yaml.safe_load(TINY.read_text())
     cfg["conditions"]["plain_la"]["linear_actuator"].update(length_m=0.1, stroke_m=0.05)
     expected = study_config_from_dict(cfg).simulation_settings("plain_la").catalogue
-    assert _catalogue_from_args(build_parser().parse_args(argv)) == expected
+    assert catalogue_from_args(build_parser().parse_args(argv)) == expected
 
 
 def test_tabulate_ea_parameters(project: Path) -> None:

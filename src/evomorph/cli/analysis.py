@@ -1,0 +1,206 @@
+"""``evomorph aggregate``, ``stats`` and ``compare-paper``: the records of a study's runs as
+tables, the Wilcoxon tests of an experiment, and those side by side with the paper's
+(docs/method.md §13)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from evomorph.cli.parser import number
+from evomorph.errors import InputError
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from evomorph.analysis.aggregate import RunSource
+    from evomorph.cli.parser import Subparsers
+
+
+def add_parsers(sub: Subparsers) -> None:
+    """Register ``aggregate``, ``stats`` and ``compare-paper``."""
+    _add_aggregate(sub)
+    _add_stats(sub)
+    _add_compare_paper(sub)
+
+
+def _add_aggregate(sub: Subparsers) -> None:
+    p = sub.add_parser(
+        "aggregate",
+        help="last generation per run -> one row per run; per-generation progression",
+    )
+    p.add_argument(
+        "--run",
+        nargs=4,
+        action="append",
+        required=True,
+        metavar=("CONDITION", "SEED", "INDEX", "HISTORY"),
+        help="one run: its condition, seed, index in the seed list, history.parquet (repeat)",
+    )
+    p.add_argument("--out-runs", required=True, metavar="RUNS.csv")
+    p.add_argument("--out-progression", required=True, metavar="PROGRESSION.csv")
+    p.add_argument(
+        "--population",
+        nargs=3,
+        action="append",
+        metavar=("CONDITION", "SEED", "FINAL_POPULATION.json"),
+        help="a run's final population, whose software --out-software lists (repeat)",
+    )
+    p.add_argument(
+        "--experiment",
+        nargs=3,
+        action="append",
+        metavar=("NAME", "A", "B"),
+        help="warn when the runs of these two conditions differ in their software (repeat)",
+    )
+    p.add_argument(
+        "--out-software",
+        metavar="SOFTWARE.csv",
+        help="the software of every run (needs --population for each --run); warns on stderr "
+        "when the runs of an experiment (or, without --experiment, all runs) differ",
+    )
+    p.set_defaults(func=_aggregate)
+
+
+def _aggregate(args: argparse.Namespace) -> None:
+    from evomorph.analysis.aggregate import aggregate_runs
+    from evomorph.analysis.io import write_csv_atomic
+
+    if args.out_runs == args.out_progression:
+        raise InputError(f"--out-runs and --out-progression are both {args.out_runs}")
+    sources = [_parse_run_arg(v) for v in args.run]
+    software = _run_software(args, sources) if args.out_software else None
+    runs, progression = aggregate_runs(sources)
+    write_csv_atomic(runs, args.out_runs)
+    write_csv_atomic(progression, args.out_progression)
+    if software is not None:
+        write_csv_atomic(software, args.out_software)
+
+
+def _parse_run_arg(values: Sequence[str]) -> RunSource:
+    from pathlib import Path
+
+    from evomorph.analysis.aggregate import RunSource
+
+    condition, seed, index, path = values
+    try:
+        return RunSource(
+            condition=condition, seed=int(seed), seed_index=int(index), history=Path(path)
+        )
+    except ValueError:
+        raise InputError(f"--run {' '.join(values)}: SEED and INDEX must be integers") from None
+
+
+def _run_software(args: argparse.Namespace, sources: Sequence[RunSource]) -> pd.DataFrame:
+    """The software table of ``aggregate --out-software``; a warning on stderr per difference
+    between the runs of an experiment (``--experiment``; else of all runs)."""
+    from evomorph.analysis.software import read_run_software, software_table, software_warnings
+
+    given = {}
+    for condition, seed, path in args.population or []:
+        try:
+            given[condition, int(seed)] = path
+        except ValueError:
+            raise InputError(
+                f"--population {condition} {seed} {path}: SEED must be an integer"
+            ) from None
+    wanted = [(s.condition, s.seed) for s in sources]
+    missing = [f"{c} seed {s}" for c, s in wanted if (c, s) not in given]
+    extra = [f"{c} seed {s}" for c, s in given if (c, s) not in set(wanted)]
+    if missing or extra:
+        problem = f"no --population for {', '.join(missing)}" if missing else ""
+        problem += ("; " if missing and extra else "") + (
+            f"--population of a run not given with --run: {', '.join(extra)}" if extra else ""
+        )
+        raise InputError(f"--out-software needs one --population per --run: {problem}")
+    table = software_table([read_run_software(c, s, given[c, s]) for c, s in wanted])
+    experiments = {name: (a, b) for name, a, b in args.experiment} if args.experiment else None
+    for line in software_warnings(table, experiments):
+        print(f"evomorph aggregate: warning: {line}", file=sys.stderr)
+    return table
+
+
+def _add_stats(sub: Subparsers) -> None:
+    p = sub.add_parser("stats", help="Wilcoxon tables of one experiment (CSV, Markdown, LaTeX)")
+    p.add_argument("--runs", required=True, metavar="RUNS.csv", help="from `evomorph aggregate`")
+    p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
+    p.add_argument("--title", default="")
+    p.add_argument("--headline", choices=["signed_rank", "rank_sum"], default="rank_sum")
+    p.add_argument("--alpha", type=number("analysis.alpha"), default=0.05)
+    p.add_argument("--out-csv", required=True, metavar="TABLE.csv")
+    p.add_argument("--out-md", required=True, metavar="TABLE.md")
+    p.add_argument("--out-tex", required=True, metavar="TABLE.tex")
+    p.set_defaults(func=_stats)
+
+
+def _two_conditions(args: argparse.Namespace) -> tuple[str, str]:
+    a, b = args.conditions
+    if a == b:
+        raise InputError(f"--conditions {a} {b}: compares a condition with itself; give two")
+    return a, b
+
+
+def _stats(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.analysis.aggregate import read_aggregate_table
+    from evomorph.analysis.stats import compare_conditions
+    from evomorph.analysis.tables import TableSpec, write_stats_tables
+
+    a, b = _two_conditions(args)
+    spec = TableSpec(
+        title=args.title or f"{a} vs. {b}",
+        condition_a=a,
+        condition_b=b,
+        headline=args.headline,
+        alpha=args.alpha,
+    )
+    table = compare_conditions(read_aggregate_table(args.runs, "runs"), a, b)
+    write_stats_tables(
+        table, spec, csv=Path(args.out_csv), markdown=Path(args.out_md), latex=Path(args.out_tex)
+    )
+
+
+def _add_compare_paper(sub: Subparsers) -> None:
+    p = sub.add_parser(
+        "compare-paper", help="one experiment's statistics side by side with the paper's"
+    )
+    p.add_argument("--stats", required=True, metavar="TABLE.csv", help="from `evomorph stats`")
+    p.add_argument(
+        "--paper",
+        metavar="KEY",
+        help="the paper's experiment (exp1, exp2); leave out for one the paper did not run",
+    )
+    p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
+    p.add_argument("--title", default="")
+    p.add_argument("--alpha", type=number("analysis.alpha"), default=0.05)
+    p.add_argument("--out-csv", required=True, metavar="COMPARISON.csv")
+    p.add_argument("--out-md", required=True, metavar="COMPARISON.md")
+    p.set_defaults(func=_compare_paper)
+
+
+def _compare_paper(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.analysis.comparison import ComparisonSpec, compare_with_paper, write_comparison
+    from evomorph.analysis.io import read_table
+    from evomorph.analysis.paper import paper_results
+    from evomorph.analysis.stats import STATS_COLUMNS
+
+    a, b = _two_conditions(args)
+    paper = paper_results().experiment(args.paper) if args.paper else None
+    spec = ComparisonSpec(
+        title=args.title or f"{a} vs. {b}",
+        condition_a=a,
+        condition_b=b,
+        alpha=args.alpha,
+        paper=paper,
+    )
+    try:
+        stats = read_table(args.stats, STATS_COLUMNS)
+    except InputError as exc:
+        raise InputError(f"{exc}; expected a statistics table (evomorph stats --out-csv)") from None
+    comparison = compare_with_paper(stats, paper, alpha=args.alpha)
+    write_comparison(comparison, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))
