@@ -66,3 +66,15 @@ def test_the_import_contracts_hold() -> None:
     )
     assert done.returncode == 0, done.stdout + done.stderr
     assert "4 kept, 0 broken" in done.stdout
+
+
+def test_ci_runs_the_contracts_and_mypy_on_the_package() -> None:
+    import tomllib
+
+    ci = [line.split("#", 1)[0].strip() for line in (ROOT / ".ci/run").read_text().splitlines()]
+    assert ci.index("lint-imports --no-cache") < ci.index("mypy") < ci.index("bash .ci/slurm")
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert project["tool"]["mypy"]["files"] == ["src"]
+    assert project["tool"]["mypy"]["check_untyped_defs"] is True
+    assert any(r.startswith("mypy") for r in project["project"]["optional-dependencies"]["test"])
+    assert (ROOT / "src/evomorph/py.typed").is_file()

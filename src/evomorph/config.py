@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import jsonschema
 
@@ -27,6 +27,8 @@ from evomorph.errors import InputError
 from evomorph.files import parse_json, parse_yaml, read_text
 
 if TYPE_CHECKING:
+    from jsonschema.protocols import Validator
+
     from evomorph.evolution.settings import EASettings, EvolutionSettings
     from evomorph.sim.evaluator import SimulationSettings
     from evomorph.sim.terrain import Terrain
@@ -39,7 +41,7 @@ def config_schema() -> dict[str, Any]:
     return parse_yaml(text, source="schemas/config.schema.yaml")
 
 
-def _with_defaults(validator_class: type) -> type:
+def _with_defaults(validator_class: type[Validator]) -> type[Validator]:
     """A validator class that also fills in ``default`` values, as Snakemake's validate() does."""
     validate_properties = validator_class.VALIDATORS["properties"]
 
@@ -137,13 +139,7 @@ class TerrainConfig:
         if self.kind == "rough":
             from evomorph.sim.terrain import check_rough_parameters
 
-            check_rough_parameters(
-                size_m=self.size_m,
-                roughness=self.roughness,
-                seed=self.seed,
-                spacing_m=self.spacing_m,
-                disc_radius_m=self.disc_radius_m,
-            )
+            check_rough_parameters(**self._rough())
 
     def build(self) -> Terrain:
         """The terrain this entry describes (a rough one is generated from its seed)."""
@@ -153,13 +149,34 @@ class TerrainConfig:
             return plain_terrain()
         if self.kind == "reference":
             return reference_terrain()
-        return rough_terrain(
-            size_m=self.size_m,
-            roughness=self.roughness,
-            seed=self.seed,
-            spacing_m=self.spacing_m,
-            disc_radius_m=self.disc_radius_m,
-        )
+        return rough_terrain(**self._rough())
+
+    def _rough(self) -> _RoughArguments:
+        """The parameters of a rough entry (the schema fills in a default for each)."""
+        size, roughness, seed = self.size_m, self.roughness, self.seed
+        spacing, radius = self.spacing_m, self.disc_radius_m
+        if size is None or roughness is None or seed is None or spacing is None or radius is None:
+            raise InputError(
+                f"terrain {self.name}: a rough terrain needs size_m, roughness, seed, "
+                "spacing_m and disc_radius_m"
+            )
+        return {
+            "size_m": size,
+            "roughness": roughness,
+            "seed": seed,
+            "spacing_m": spacing,
+            "disc_radius_m": radius,
+        }
+
+
+class _RoughArguments(TypedDict):
+    """The keywords of `evomorph.sim.terrain.rough_terrain` that a rough entry gives."""
+
+    size_m: float
+    roughness: float
+    seed: int
+    spacing_m: float
+    disc_radius_m: float
 
 
 @dataclass(frozen=True, kw_only=True)

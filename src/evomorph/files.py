@@ -26,7 +26,7 @@ from evomorph.errors import InputError, WriteError
 try:
     import fcntl
 except ImportError:  # not POSIX: no locking
-    fcntl = None  # type: ignore[assignment]
+    fcntl = None  # type: ignore[assignment]  # the module is absent off POSIX
 
 
 def read_text(path: str | Path, *, error: type[InputError] = InputError) -> str:
@@ -109,7 +109,9 @@ class _StrictYamlLoader(yaml.SafeLoader):
     """YAML's safe loader, refusing a key given twice in one mapping."""
 
 
-def _unique_mapping(loader: _StrictYamlLoader, node: yaml.MappingNode, deep: bool = False):
+def _unique_mapping(
+    loader: _StrictYamlLoader, node: yaml.MappingNode, deep: bool = False
+) -> dict[Any, Any]:
     first: dict[Any, int] = {}
     for key_node, _ in node.value:
         if key_node.tag == "tag:yaml.org,2002:merge":

@@ -15,6 +15,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, SupportsInt, cast
 
 import numpy as np
 import pandas as pd
@@ -47,7 +48,7 @@ def _summaries(history: pd.DataFrame) -> pd.DataFrame:
         fitness = group["fitness"].to_numpy(dtype=float)
         valid = group[np.isfinite(fitness)]
         row: dict[str, float | int] = {
-            "generation": int(generation),
+            "generation": int(cast(SupportsInt, generation)),  # a groupby key: any scalar
             "population": len(group),
             "invalid": len(group) - len(valid),
             "mean_fitness": float(valid["fitness"].mean()) if len(valid) else math.nan,
@@ -132,7 +133,8 @@ def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataF
     seen: set[tuple[str, int]] = set()
     indices: set[tuple[str, int]] = set()
     files: dict[Path, RunSource] = {}
-    runs, progressions = [], []
+    runs: list[dict[str, Any]] = []
+    progressions: list[pd.DataFrame] = []
     for source in sources:
         name = f"run {source.condition} seed {source.seed}"
         for what, value in (("seed", source.seed), ("seed index", source.seed_index)):
@@ -157,9 +159,13 @@ def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataF
             )
         files[resolved] = source
         per_generation = _summaries(load_history(source.history))
-        keys = {"condition": source.condition, "seed": source.seed, "seed_index": source.seed_index}
+        keys: dict[str, str | int] = {
+            "condition": source.condition,
+            "seed": source.seed,
+            "seed_index": source.seed_index,
+        }
         progressions.append(per_generation.assign(**keys))
-        last = per_generation.iloc[-1].to_dict()
+        last = {str(k): v for k, v in per_generation.iloc[-1].to_dict().items()}
         runs.append({**keys, **last})
     order = list(dict.fromkeys(s.condition for s in sources))
     columns_p = [*RUN_KEYS, *progressions[0].columns.drop(list(RUN_KEYS))]

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 import seaborn as sns
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from evomorph.analysis.io import FIGURE_FORMATS, save_figure
@@ -92,7 +93,7 @@ def progression_envelope(progression: pd.DataFrame, measure: str) -> pd.DataFram
 
 
 def _draw_envelopes(
-    ax,
+    ax: Axes,
     env: pd.DataFrame,
     conditions: Sequence[str],
     palette: Mapping[str, tuple[float, float, float]],

@@ -3,6 +3,7 @@ written atomically with fixed metadata, so that a rerun writes the same bytes)."
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -49,7 +50,7 @@ def read_table(path: str | Path, required: Iterable[str] = ()) -> pd.DataFrame:
     return frame
 
 
-def save_figure(fig: Figure, out_path: str | Path, *, dpi: int) -> Path:
+def save_figure(fig: Figure, out_path: str | os.PathLike[str], *, dpi: int) -> Path:
     """Save ``fig`` as PNG or PDF (by suffix) atomically, with metadata fixed so that a rerun
     writes the same bytes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg

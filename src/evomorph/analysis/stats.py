@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 from scipy import stats
 
 from evomorph.analysis.paper import MEASURE_LABELS
@@ -68,7 +69,7 @@ STATS_COLUMNS: tuple[str, ...] = (
 )
 
 
-def holm(p_values: Sequence[float]) -> np.ndarray:
+def holm(p_values: ArrayLike) -> np.ndarray:
     """Holm's step-down adjusted p-values; NaN entries stay NaN and do not count in m."""
     p = np.asarray(p_values, dtype=float)
     out = np.full(p.shape, np.nan)
@@ -125,7 +126,7 @@ def _has_ties(values: np.ndarray) -> bool:
     return bool(np.unique(values).size < values.size)
 
 
-def rank_sum_test(x: Sequence[float], y: Sequence[float]) -> WilcoxonResult:
+def rank_sum_test(x: ArrayLike, y: ArrayLike) -> WilcoxonResult:
     """R's ``wilcox.test(x, y)``: W = the U statistic of ``x`` (ranks of ``x`` in the pooled
     sample minus n_x (n_x + 1) / 2); exact if both samples have fewer than 50 values and no value
     occurs twice in the pooled sample, else normal with tie-corrected variance and continuity
@@ -151,7 +152,7 @@ def rank_sum_test(x: Sequence[float], y: Sequence[float]) -> WilcoxonResult:
     )
 
 
-def signed_rank_test(differences: Sequence[float]) -> WilcoxonResult:
+def signed_rank_test(differences: ArrayLike) -> WilcoxonResult:
     """R's ``wilcox.test(a, b, paired = TRUE)`` on ``differences`` = a − b: zero differences
     dropped (n counts the others); V = the sum of the ranks of |d| over the positive d; exact if
     n < 50 and there was no zero and no tie in |d|, else normal with tie-corrected variance and

@@ -98,7 +98,7 @@ def _segment(
     group: int,
     start: Point,
     begin: float,
-    size: tuple,
+    size: Point,
     mass: float,
 ) -> PlacedBox:
     """A box of module m spanning [begin, begin + length] (m) along its F axis from ``start``."""
@@ -123,7 +123,9 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
     for m in body.modules:
         f, r = m.forward, m.right
 
-        def segment(part: str, group: int, start: Point, begin: float, size: tuple, mass: float):
+        def segment(
+            part: str, group: int, start: Point, begin: float, size: Point, mass: float
+        ) -> None:
             boxes.append(_segment(m, part, group, start, begin, size, mass))  # noqa: B023
 
         def moving_group(kind: str, parent_group: int, anchor: Point, axis: Vec) -> int:
@@ -155,6 +157,7 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
             child_group[m.index] = 0
             continue
 
+        assert m.parent is not None and m.slot is not None  # only the core has no parent
         start = slot_points[m.parent][m.slot]
         group = child_group[m.parent]
         if m.type is ModuleType.BRICK:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from evomorph import limits
 
@@ -31,10 +31,10 @@ class Parser(argparse.ArgumentParser):
         self._intermixed = intermixed
         self._mixing = False
 
-    def error(self, message: str):  # type: ignore[override]  # argparse's returns NoReturn
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
 
-    def parse_known_args(  # type: ignore[override]  # typeshed's overloads, one signature here
+    def parse_known_args(  # type: ignore[override]  # typeshed's overloads; one signature here
         self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
     ) -> tuple[argparse.Namespace, list[str]]:
         # parse_known_intermixed_args calls parse_known_args itself: the plain one, then.

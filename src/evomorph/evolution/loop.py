@@ -61,11 +61,16 @@ _OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "
 
 
 class Outcome(Protocol):
-    """What an evaluation returns (`evomorph.sim.evaluator.EvaluationResult` fits)."""
+    """What an evaluation returns (`evomorph.sim.evaluator.EvaluationResult` fits): read-only."""
 
-    fitness: float
-    valid: bool
-    reason: str
+    @property
+    def fitness(self) -> float: ...
+
+    @property
+    def valid(self) -> bool: ...
+
+    @property
+    def reason(self) -> str: ...
 
 
 #: Evaluates a batch of (body, brain) pairs, results in input order.

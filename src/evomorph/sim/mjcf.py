@@ -32,13 +32,20 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from evomorph.body.colors import part_color, rgba
-from evomorph.body.geometry import BodyLayout, layout, overlapping_modules
+from evomorph.body.geometry import (
+    BodyLayout,
+    PlacedBox,
+    PlacedJoint,
+    layout,
+    overlapping_modules,
+)
 from evomorph.body.grid import Body
 from evomorph.body.modules import (
     DEFAULT_CATALOGUE,
@@ -130,7 +137,7 @@ def _f(v: float) -> str:
     return repr(float(v))
 
 
-def _vec(v) -> str:
+def _vec(v: Iterable[float]) -> str:
     return " ".join([_f(x) for x in v])
 
 
@@ -229,7 +236,7 @@ def mjcf_xml(
     # Group origins in the world: core at (0, 0, z0); each moving group at its joint's anchor.
     # (Adding 0.0 turns a −0.0 into 0.0, so the text stays what it always was.)
     origin: dict[int, tuple[float, float, float]] = {0: (0.0, 0.0, z0)}
-    joint_of: dict[int, object] = {}
+    joint_of: dict[int, PlacedJoint] = {}
     for j in lay.joints:
         x, y, z = j.anchor_m
         origin[j.child_group] = (x + 0.0, y + 0.0, z + z0)
@@ -238,7 +245,7 @@ def mjcf_xml(
     for g, p in enumerate(lay.group_parent):
         if p >= 0:
             children[p].append(g)
-    boxes_of: dict[int, list] = {g: [] for g in children}
+    boxes_of: dict[int, list[PlacedBox]] = {g: [] for g in children}
     for b in lay.boxes:
         boxes_of[b.group].append(b)
 
@@ -276,8 +283,8 @@ def mjcf_xml(
                 f'size="{_vec(b.half_size_m)}" mass="{_f(b.mass_kg)}" '
                 f'contype="0" conaffinity="0" rgba="{color}"/>'
             )
-        for c in children[g]:
-            parts.append(emit(c, origin[g]))
+        for child in children[g]:
+            parts.append(emit(child, origin[g]))
         parts.append("</body>")
         return "".join(parts)
 

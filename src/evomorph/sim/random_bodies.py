@@ -8,6 +8,7 @@ rejected, so every result can be simulated.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def random_body(
 
 
 def random_robot_parts(
-    rng: np.random.Generator, *, modules: int = 10, **kwargs
+    rng: np.random.Generator, *, modules: int = 10, **kwargs: Any
 ) -> tuple[BodyNode, CpgWeights]:
     """A random valid body and random CPG weights for it (`CpgWeights.random`)."""
     body = random_body(rng, modules=modules, **kwargs)

@@ -148,12 +148,14 @@ class Terrain:
     @property
     def origin_x_m(self) -> float:
         """x of column 0 (m)."""
-        return self.origin_m[0]  # type: ignore[index]
+        assert self.origin_m is not None  # __post_init__ sets it
+        return self.origin_m[0]
 
     @property
     def origin_y_m(self) -> float:
         """y of row 0 (m)."""
-        return self.origin_m[1]  # type: ignore[index]
+        assert self.origin_m is not None  # __post_init__ sets it
+        return self.origin_m[1]
 
     @property
     def extent_m(self) -> tuple[float, float]:
@@ -540,27 +542,27 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, An
     if out.suffix != ".npz":
         raise InputError(f"terrain output {out} must end in .npz")
     stats = terrain_statistics(terrain)
-    arrays = {
-        "heights_m": np.asarray(terrain.heights_m, dtype=np.float64),
-        "spacing_m": np.float64(terrain.spacing_m),
-        "metadata": np.array(dumps_json(terrain.metadata())),
-        "statistics": np.array(dumps_json(stats)),
-    }
     with atomic_output(out, make_parents=True) as handle:
-        np.savez_compressed(handle, **arrays)
+        np.savez_compressed(
+            handle,
+            heights_m=np.asarray(terrain.heights_m, dtype=np.float64),
+            spacing_m=np.float64(terrain.spacing_m),
+            metadata=np.array(dumps_json(terrain.metadata())),
+            statistics=np.array(dumps_json(stats)),
+        )
     return stats
 
 
-def _metadata_number(meta: dict[str, Any], key: str, where: str, *, optional: bool = False):
+def _metadata_number(meta: dict[str, Any], key: str, where: str) -> float:
     value = meta.get(key)
-    if value is None and optional:
-        return None
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(f"{where}: metadata {key} must be a number, got {value!r}")
     return value
 
 
-def _check_metadata(meta: Any, heights: NDArray[np.float64], spacing: float, where: str):
+def _check_metadata(
+    meta: Any, heights: NDArray[np.float64], spacing: float, where: str
+) -> dict[str, Any]:
     """The `Terrain` keywords of a terrain file's metadata, checked against its grid."""
     if not isinstance(meta, dict) or meta.get("format") != FILE_FORMAT:
         raise InputError(f"{where}: not an evomorph terrain (format {FILE_FORMAT!r})")
@@ -618,7 +620,9 @@ def _check_metadata(meta: Any, heights: NDArray[np.float64], spacing: float, whe
     seed = meta.get("seed")
     if seed is not None:
         limits.check("terrains.*.seed", seed, f"{where}: metadata seed")
-    radius = _metadata_number(meta, "disc_radius_m", where, optional=True)
+    radius = None
+    if meta.get("disc_radius_m") is not None:
+        radius = _metadata_number(meta, "disc_radius_m", where)
     if radius is not None:
         limits.check("terrains.*.disc_radius_m", radius, f"{where}: metadata disc_radius_m")
     hills_data = meta.get("hills")

@@ -14,11 +14,12 @@ from pathlib import Path
 import numpy as np
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
+from mpl_toolkits.mplot3d import Axes3D
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from evomorph.analysis.io import save_figure
 from evomorph.body.colors import part_color
-from evomorph.body.geometry import layout
+from evomorph.body.geometry import PlacedBox, layout
 from evomorph.body.grid import Body, place
 from evomorph.body.load import load_body
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
@@ -38,14 +39,14 @@ def _as_body(body: Body | BodyNode) -> Body:
     return place(body) if isinstance(body, BodyNode) else body
 
 
-def _bounds(boxes) -> tuple[np.ndarray, np.ndarray]:
+def _bounds(boxes: Sequence[PlacedBox]) -> tuple[np.ndarray, np.ndarray]:
     centers = np.array([b.center_m for b in boxes])
     halves = np.array([b.half_size_m for b in boxes])
     return (centers - halves).min(axis=0), (centers + halves).max(axis=0)
 
 
 def draw_body(
-    ax,
+    ax: Axes3D,
     body: Body | BodyNode,
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE,
     *,
@@ -77,7 +78,8 @@ def draw_body(
         for face, normal in zip(_FACES, _NORMALS, strict=True):
             faces.append(corners[list(face)])
             shade = 0.55 + 0.45 * max(0.0, float(normal @ _LIGHT))
-            colors.append(tuple(float(c) for c in np.clip(base * shade, 0.0, 1.0)))
+            r, g, b = (float(c) for c in np.clip(base * shade, 0.0, 1.0))
+            colors.append((r, g, b))
     # One collection for all faces, so that mplot3d depth-sorts faces across boxes.
     ax.add_collection3d(
         Poly3DCollection(
@@ -151,7 +153,8 @@ def draw_bodies(
     span = None
     if same_scale:
         extents = [np.subtract(*_bounds(layout(b, catalogue).boxes)[::-1]) for b in placed]
-        span = tuple(float(v) for v in np.max(extents, axis=0))
+        sx, sy, sz = (float(v) for v in np.max(extents, axis=0))
+        span = (sx, sy, sz)
     fig = Figure(figsize=(panel_in * ncols, panel_in * nrows))
     for i, (body, title) in enumerate(zip(placed, titles, strict=True)):
         ax = fig.add_subplot(nrows, ncols, i + 1, projection="3d")
