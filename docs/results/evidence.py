@@ -136,7 +136,7 @@ def main() -> None:
         f"pooled standard deviations (Cliff's δ = {delta:.2f}) with {POWER:.0%} power at ",
         f"α = {ALPHA} (Monte Carlo, {SIMULATIONS} pairs of samples per shift, seed 20221).\n",
     ]
-    for name, e in study.experiments.items():
+    for e in study.experiments.values():
         a, b = e.conditions
         parts += [
             f"\n## {e.title}: {a} (A) vs. {b} (B)\n\n",
