@@ -116,7 +116,7 @@ def cancel(args: argparse.Namespace) -> None:
 
     ended_as = wait_for(f"job {job} to end", 120, ended)
     at = state_generation(state)
-    outputs = [p.name for p in run.glob("*") if p.is_file()]
+    outputs = [p.name for p in run.glob("*") if p.is_file() and p.name != RUN_LOCK]
     if ended_as != "CANCELLED" or outputs or at is None or at >= total:
         fail(
             f"job {job} was not cancelled mid-run (state {ended_as}, generation {at} of "
@@ -204,6 +204,11 @@ def jobs(args: argparse.Namespace) -> None:
     )
 
 
+#: The lock a running `evomorph evolve` holds on its run directory (it holds the PID): not a
+#: result, and not an output of the job.
+RUN_LOCK = ".evolve.lock"
+
+
 def digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -212,7 +217,8 @@ def same(args: argparse.Namespace) -> None:
     """Two result trees hold the same files with the same bytes."""
     trees = []
     for root in (args.a, args.b):
-        trees.append({str(p.relative_to(root)): digest(p) for p in root.rglob("*") if p.is_file()})
+        files = (p for p in root.rglob("*") if p.is_file() and p.name != RUN_LOCK)
+        trees.append({str(p.relative_to(root)): digest(p) for p in files})
     a, b = trees
     differ = sorted(k for k in a.keys() & b.keys() if a[k] != b[k])
     only = sorted(a.keys() ^ b.keys())
