@@ -7,12 +7,17 @@ from this folder's runs.csv and progression.csv (the replication study's aggrega
    each measure, from the runs' observed spread.
 3. For the paper's experiments, the effect size |delta| that each p-value the paper reports
    implies for 20 against 20 runs (normal approximation without ties), next to evomorph's.
+4. The cost of a run of each condition, from evolve_benchmarks.csv (Snakemake's benchmark
+   files of the evolve jobs, one row per run), and what config/paper.yaml would cost at it.
 
     python docs/results/evidence.py    # writes docs/results/evidence.md
+    # after a run of the replication study, in its directory: copy its evolve benchmarks
+    python docs/results/evidence.py --benchmarks benchmarks/evolve_population
 """
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -118,11 +123,73 @@ def against_paper(runs: pd.DataFrame, a: str, b: str, key: str, n: int) -> pd.Da
     return pd.DataFrame(rows)
 
 
+def collect_benchmarks(folder: Path) -> pd.DataFrame:
+    """One row per evolve job from Snakemake's benchmark files FOLDER/{condition}/seed_{seed}.tsv:
+    wall time (s, Snakemake's `s`), sampled CPU time (s), peak memory (MB)."""
+    rows = []
+    for path in sorted(folder.glob("*/seed_*.tsv")):
+        (record,) = pd.read_csv(path, sep="\t").to_dict("records")
+        rows.append(
+            {
+                "condition": path.parent.name,
+                "seed": int(path.stem.removeprefix("seed_")),
+                "wall_s": record["s"],
+                "cpu_time_s": record["cpu_time"],
+                "max_rss_mb": record["max_rss"],
+            }
+        )
+    if not rows:
+        raise SystemExit(f"{folder}: no benchmark files {folder}/CONDITION/seed_N.tsv")
+    return pd.DataFrame(rows).sort_values(["condition", "seed"], ignore_index=True)
+
+
+def evaluations_per_run(path: Path) -> int:
+    """μ + generations · λ of the study config at PATH."""
+    ea = load_study_config(path).evolution
+    return ea.population_size + ea.generations * ea.offspring_size
+
+
+def costs(benchmarks: pd.DataFrame) -> pd.DataFrame:
+    """Per condition: runs, and the wall time of a run (mean, min, max, s)."""
+    wall = benchmarks.groupby("condition", sort=True)["wall_s"]
+    return pd.DataFrame(
+        {"runs": wall.size(), "mean s": wall.mean(), "min s": wall.min(), "max s": wall.max()}
+    ).reset_index()
+
+
+def paper_scale(benchmarks: pd.DataFrame, scale: float) -> pd.DataFrame:
+    """config/paper.yaml's conditions at the replication's cost per evaluation: the mean and
+    the longest run, each scaled by ``scale`` (the ratio of evaluations per run), in hours."""
+    paper = load_study_config(ROOT / "config/paper.yaml")
+    rows = []
+    for condition in paper.conditions:
+        wall = benchmarks.loc[benchmarks["condition"] == condition, "wall_s"]
+        rows.append(
+            {
+                "condition": condition,
+                "runs": len(paper.seeds),
+                "mean run (h)": wall.mean() * scale / 3600,
+                "longest run (h)": wall.max() * scale / 3600,
+                "all runs (h)": wall.mean() * scale * len(paper.seeds) / 3600,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
 def _table(frame: pd.DataFrame) -> str:
     return frame.to_markdown(index=False, floatfmt=".3g") + "\n"
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--benchmarks",
+        type=Path,
+        help="a run's benchmarks/evolve_population folder: (re)write evolve_benchmarks.csv",
+    )
+    args = parser.parse_args()
+    if args.benchmarks is not None:
+        collect_benchmarks(args.benchmarks).to_csv(HERE / "evolve_benchmarks.csv", index=False)
     study = load_study_config(ROOT / "config/replication.yaml")
     runs = pd.read_csv(HERE / "runs.csv")
     progression = pd.read_csv(HERE / "progression.csv")
@@ -151,6 +218,25 @@ def main() -> None:
                 "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs:\n\n",
                 _table(against_paper(runs, a, b, e.paper, n)),
             ]
+    benchmarks = pd.read_csv(HERE / "evolve_benchmarks.csv")
+    ours = evaluations_per_run(ROOT / "config/replication.yaml")
+    theirs = evaluations_per_run(ROOT / "config/paper.yaml")
+    scale_up = paper_scale(benchmarks, theirs / ours)
+    total = scale_up["all runs (h)"].sum()
+    parts += [
+        "\n## The cost of a run, and of the paper-scale study\n\n",
+        "Wall time of each evolve job (one worker; two jobs at a time on the two cores), from ",
+        "`evolve_benchmarks.csv`, Snakemake's benchmark files of the evolve jobs. A run makes ",
+        f"{ours} evaluations of 30 s:\n\n",
+        _table(costs(benchmarks)),
+        f"\n`config/paper.yaml` makes {theirs} evaluations per run, {theirs / ours:.2f} times as ",
+        "many. At the cost per evaluation above:\n\n",
+        _table(scale_up),
+        f"\nIn all {total:.1f} hours of one core: about {total / 2:.1f} h with `-c2` on two ",
+        "cores. On a cluster with a core per run, the study takes as long as its longest run, ",
+        f"about {scale_up['longest run (h)'].max():.1f} h on one worker per run (less with the ",
+        "SLURM profile's 4 workers per run).\n",
+    ]
     write_text_atomic(HERE / "evidence.md", "".join(parts))
 
 
