@@ -1,6 +1,7 @@
 # The replication study: the paper's design (20 independent runs per condition, mu:lambda
 # = 2:1, 30 s evaluations, the study's rough terrain) sized so that `snakemake -c2
-# --configfile config/replication.yaml` finishes within 75 minutes on a 2-core machine.
+# --configfile config/replication.yaml` finishes within 75 minutes on a 2-core machine
+# (measured: 1 h 6 min from a fresh clone, docs/results/provenance.md).
 # Its committed results, and what reproduces, are in docs/results.md.
 #
 # Experiments 1 and 2 are the paper's; 3 (the LA on rough ground) and 4 (an LA strong
@@ -13,7 +14,8 @@ threads: 1
 
 evolution:
   # The paper's mu 100, lambda 50 and 300 generations scaled by the measured cost of an
-  # evaluation on 2 cores (docs/results.md § How it was run).
+  # evaluation on 2 cores (docs/results.md § The study; the cost of a run in
+  # docs/results/evidence.md).
   population_size: 30
   offspring_size: 15
   generations: 50
