@@ -1,5 +1,6 @@
 """The evidence behind docs/results.md that the workflow's tables do not already hold, computed
-from this folder's runs.csv and progression.csv (the replication study's aggregate tables):
+from this folder's runs.csv and progression.csv (the replication study's aggregate tables) and
+evolve_benchmarks.csv (its evolve jobs' benchmark files):
 
 1. The rank-sum p of each measure at generations 10, 20, ..., 50 (do the conditions still
    diverge when the runs stop?).
@@ -25,7 +26,7 @@ import pandas as pd
 
 from evomorph.analysis.paper import MEASURE_LABELS, paper_results
 from evomorph.analysis.stats import cliffs_delta, rank_sum_test
-from evomorph.config import load_study_config
+from evomorph.config import StudyConfig, load_study_config
 from evomorph.files import write_text_atomic
 
 HERE = Path(__file__).parent
@@ -143,9 +144,9 @@ def collect_benchmarks(folder: Path) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values(["condition", "seed"], ignore_index=True)
 
 
-def evaluations_per_run(path: Path) -> int:
-    """μ + generations · λ of the study config at PATH."""
-    ea = load_study_config(path).evolution
+def evaluations_per_run(study: StudyConfig) -> int:
+    """μ + generations · λ of a study's runs."""
+    ea = study.evolution
     return ea.population_size + ea.generations * ea.offspring_size
 
 
@@ -157,23 +158,21 @@ def costs(benchmarks: pd.DataFrame) -> pd.DataFrame:
     ).reset_index()
 
 
-def paper_scale(benchmarks: pd.DataFrame, scale: float) -> pd.DataFrame:
-    """config/paper.yaml's conditions at the replication's cost per evaluation: the mean and
-    the longest run, each scaled by ``scale`` (the ratio of evaluations per run), in hours."""
-    paper = load_study_config(ROOT / "config/paper.yaml")
-    rows = []
-    for condition in paper.conditions:
-        wall = benchmarks.loc[benchmarks["condition"] == condition, "wall_s"]
-        rows.append(
-            {
-                "condition": condition,
-                "runs": len(paper.seeds),
-                "mean run (h)": wall.mean() * scale / 3600,
-                "longest run (h)": wall.max() * scale / 3600,
-                "all runs (h)": wall.mean() * scale * len(paper.seeds) / 3600,
-            }
-        )
-    return pd.DataFrame(rows)
+def paper_scale(cost: pd.DataFrame, paper: StudyConfig, scale: float) -> pd.DataFrame:
+    """The paper study's conditions at the replication's cost per evaluation (`costs`): the
+    mean and the longest run, each scaled by ``scale`` (the ratio of evaluations per run), and
+    all runs of a condition, in hours."""
+    per_run = cost.set_index("condition").loc[list(paper.conditions)] * scale / 3600
+    runs = len(paper.seeds)
+    return pd.DataFrame(
+        {
+            "condition": list(paper.conditions),
+            "runs": runs,
+            "mean run (h)": per_run["mean s"].to_numpy(),
+            "longest run (h)": per_run["max s"].to_numpy(),
+            "all runs (h)": per_run["mean s"].to_numpy() * runs,
+        }
+    )
 
 
 def _table(frame: pd.DataFrame) -> str:
@@ -189,16 +188,17 @@ def main() -> None:
     )
     args = parser.parse_args()
     if args.benchmarks is not None:
-        collect_benchmarks(args.benchmarks).to_csv(HERE / "evolve_benchmarks.csv", index=False)
+        frame = collect_benchmarks(args.benchmarks)
+        write_text_atomic(HERE / "evolve_benchmarks.csv", frame.to_csv(index=False))
     study = load_study_config(ROOT / "config/replication.yaml")
     runs = pd.read_csv(HERE / "runs.csv")
     progression = pd.read_csv(HERE / "progression.csv")
     n = len(study.seeds)
     shift_sd, delta = detectable_shift(n, np.random.default_rng(20221))
     parts = [
-        "# Evidence computed from runs.csv and progression.csv\n\n",
+        "# Evidence computed from runs.csv, progression.csv and evolve_benchmarks.csv\n\n",
         "Written by `python docs/results/evidence.py`; every number comes from this folder's ",
-        "aggregate tables of the replication study.\n\n",
+        "aggregate tables and evolve-job benchmarks of the replication study.\n\n",
         f"R's rank-sum test of {n} against {n} runs detects a normal shift of {shift_sd:g} ",
         f"pooled standard deviations (Cliff's δ = {delta:.2f}) with {POWER:.0%} power at ",
         f"α = {ALPHA} (Monte Carlo, {SIMULATIONS} pairs of samples per shift, seed 20221).\n",
@@ -218,17 +218,17 @@ def main() -> None:
                 "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs:\n\n",
                 _table(against_paper(runs, a, b, e.paper, n)),
             ]
-    benchmarks = pd.read_csv(HERE / "evolve_benchmarks.csv")
-    ours = evaluations_per_run(ROOT / "config/replication.yaml")
-    theirs = evaluations_per_run(ROOT / "config/paper.yaml")
-    scale_up = paper_scale(benchmarks, theirs / ours)
+    cost = costs(pd.read_csv(HERE / "evolve_benchmarks.csv"))
+    paper = load_study_config(ROOT / "config/paper.yaml")
+    ours, theirs = evaluations_per_run(study), evaluations_per_run(paper)
+    scale_up = paper_scale(cost, paper, theirs / ours)
     total = scale_up["all runs (h)"].sum()
     parts += [
         "\n## The cost of a run, and of the paper-scale study\n\n",
         "Wall time of each evolve job (one worker; two jobs at a time on the two cores), from ",
         "`evolve_benchmarks.csv`, Snakemake's benchmark files of the evolve jobs. A run makes ",
         f"{ours} evaluations of 30 s:\n\n",
-        _table(costs(benchmarks)),
+        _table(cost),
         f"\n`config/paper.yaml` makes {theirs} evaluations per run, {theirs / ours:.2f} times as ",
         "many. At the cost per evaluation above:\n\n",
         _table(scale_up),
