@@ -57,6 +57,15 @@ def test_mujoco_and_neat_python_have_an_upper_bound_and_slurm_is_an_extra() -> N
     assert "snakemake-executor-plugin-slurm" not in _pins()
 
 
+def test_the_study_install_can_build_the_report() -> None:
+    """Quickstart line 1 installs the base and the render extra only (no pytest, which brings
+    pygments to the test environment): `snakemake --report` needs Snakemake's reports extra."""
+    project, pins = _project(), _pins()
+    core = {canonicalize_name(Requirement(r).name): Requirement(r) for r in project["dependencies"]}
+    assert "reports" in core["snakemake"].extras
+    assert "pygments" in pins
+
+
 def test_the_conda_environment_installs_the_lock() -> None:
     env = yaml.safe_load((ROOT / "workflow/envs/evomorph.yaml").read_text())
     deps = env["dependencies"]
