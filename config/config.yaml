@@ -7,15 +7,20 @@
 seeds: [1, 2, 3, 4, 5, 6]
 threads: 1
 
+# What of the reference study's computation to reproduce (config/README.md, "reference"):
+# its physics (the hinge's plate, self-collision, its servo law, its spawn clearance, its
+# overlap rule, its hinge and LA geometry), all on by default, and its bugs, none by default.
+# `physics: []` and `bugs: []` give evomorph's earlier model; config/as_run.yaml has all on.
+reference:
+  physics: [hinge_plate, self_collision, velocity_servo, spawn_clearance, joined_links_overlap,
+    module_geometry, la_plate]
+  bugs: []
+
 evolution:
   population_size: 20
   offspring_size: 10
   generations: 25
   initial_mutations: 10
-  # Bugs of the reference code to reproduce (config/README.md), e.g. [copy_parent_1,
-  # one_activation_step, discarded_severe_weights, bias_is_last_input, la_target_metres]
-  # for all of them.
-  reference_bugs: []
 
 simulation:
   seconds: 30.0

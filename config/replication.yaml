@@ -12,6 +12,16 @@
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
 threads: 1
 
+# What of the reference study's computation to reproduce (config/README.md, "reference"):
+# its physics (the hinge's plate, self-collision, its servo law, its spawn clearance, its
+# overlap rule, its hinge and LA geometry), all on by default, and its bugs, none by default.
+# `physics: []` and `bugs: []` give evomorph's earlier model; config/as_run.yaml has all on.
+# The replication committed in docs/results before this section existed ran with both empty.
+reference:
+  physics: [hinge_plate, self_collision, velocity_servo, spawn_clearance, joined_links_overlap,
+    module_geometry, la_plate]
+  bugs: []
+
 evolution:
   # The paper's mu 100, lambda 50 and 300 generations scaled by the measured cost of an
   # evaluation on 2 cores (docs/results.md § The study; the cost of a run in
@@ -21,7 +31,6 @@ evolution:
   generations: 50
   initial_mutations: 10
   random_streams: independent
-  reference_bugs: []
 
 simulation:
   seconds: 30.0

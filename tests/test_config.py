@@ -10,6 +10,7 @@ import pytest
 from evomorph.body.modules import ModuleType
 from evomorph.config import load_study_config, study_config_from_dict
 from evomorph.errors import InputError
+from evomorph.reference import ReferenceSwitches
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,7 +45,8 @@ def test_defaults_are_the_papers_values() -> None:
     assert study.experiments["e"].paper is None
     assert study.evolution.random_streams == "independent"
     assert study.evolution.reference_bugs == ()
-    assert not study.simulation_settings("a").la_target_metres
+    assert study.simulation_settings("a").reference == ReferenceSwitches()  # reference physics
+    assert not study.simulation_settings("a").reference.on("la_target_metres")
 
 
 def test_condition_overrides_reach_the_simulation_settings() -> None:
@@ -56,13 +58,28 @@ def test_condition_overrides_reach_the_simulation_settings() -> None:
     assert not study.conditions["a"].allows_linear_actuator
 
 
-def test_reference_bug_switches_reach_the_settings() -> None:
+def test_reference_switches_reach_the_settings() -> None:
     study = study_config_from_dict(
-        minimal(evolution={"reference_bugs": ["la_target_metres"], "random_streams": "common"})
+        minimal(
+            reference={"physics": ["hinge_plate"], "bugs": ["la_target_metres"]},
+            evolution={"random_streams": "common"},
+        )
     )
-    assert study.simulation_settings("a").la_target_metres
-    assert study.simulation_settings("b").la_target_metres
+    for condition in ("a", "b"):
+        settings = study.simulation_settings(condition)
+        assert settings.reference.on("la_target_metres") and settings.reference.on("hinge_plate")
+        assert not settings.reference.on("velocity_servo")
+        # the catalogue follows the body switches: the plate on, the earlier geometry
+        assert settings.catalogue.hinge.plate is not None
+        assert settings.catalogue.hinge.axis_offset_m == 0.0175
+    assert study.simulation_settings("b").catalogue.linear_actuator.max_force_n == 2.0
     assert study.evolution_settings("a", seed=1).random_streams == "common"
+    assert study.evolution_settings("a", seed=1).reference_bugs == ("la_target_metres",)
+
+
+def test_the_earlier_reference_bugs_key_says_where_it_went() -> None:
+    with pytest.raises(InputError, match="now the key reference.bugs"):
+        study_config_from_dict(minimal(evolution={"reference_bugs": []}))
 
 
 def test_run_settings_and_terrains_come_from_the_config() -> None:
@@ -87,7 +104,8 @@ def test_run_settings_and_terrains_come_from_the_config() -> None:
         ({"seeds": []}, "config key seeds"),
         ({"simulation": {"timestep_s": -0.01}}, "config key simulation.timestep_s"),
         ({"evolution": {"random_streams": "shared"}}, "config key evolution.random_streams"),
-        ({"evolution": {"reference_bugs": ["typo"]}}, r"config key evolution.reference_bugs\[0\]"),
+        ({"reference": {"bugs": ["typo"]}}, r"config key reference.bugs\[0\]"),
+        ({"reference": {"physics": ["typo"]}}, r"config key reference.physics\[0\]"),
         ({"evolution": {"crossover": False}}, "config key evolution: unknown key"),
     ],
 )
@@ -98,10 +116,11 @@ def test_bad_values_name_the_key(change, key) -> None:
 
 def test_reference_bugs_reach_the_run_settings_and_identity() -> None:
     from evomorph.config import config_schema
-    from evomorph.evolution.settings import REFERENCE_BUGS, EvolutionSettings
+    from evomorph.evolution.settings import EvolutionSettings
+    from evomorph.reference import BUGS as REFERENCE_BUGS
 
     bugs = ["one_activation_step", "copy_parent_1"]
-    study = study_config_from_dict(minimal(evolution={"reference_bugs": bugs}))
+    study = study_config_from_dict(minimal(reference={"bugs": bugs}))
     assert not study.evolution.crossover
     run = study.evolution_settings("a", seed=1)
     assert run.reference_bugs == ("copy_parent_1", "one_activation_step") and not run.crossover
@@ -115,7 +134,7 @@ def test_reference_bugs_reach_the_run_settings_and_identity() -> None:
             population_size=2, offspring_size=1, generations=0, seed=0, reference_bugs=("typo",)
         )
     # the schema lists exactly the bugs evomorph can reproduce
-    items = config_schema()["properties"]["evolution"]["properties"]["reference_bugs"]["items"]
+    items = config_schema()["properties"]["reference"]["properties"]["bugs"]["items"]
     assert items["enum"] == list(REFERENCE_BUGS)
 
 
@@ -217,7 +236,7 @@ def test_a_runs_settings_give_the_same_run_as_the_study() -> None:
 
     config = validate_config(minimal(evolution={"generations": 7}, analysis={"alpha": 0.01}))
     settings = run_settings(config, "b")
-    assert set(settings) == {"evolution", "simulation", "condition", "terrain"}
+    assert set(settings) == {"reference", "evolution", "simulation", "condition", "terrain"}
     assert settings["terrain"] == config["terrains"]["hills"]  # b's terrain, not the others
     study, one = study_config_from_dict(config), study_of_run(json.dumps(settings), "b", 7)
     assert one.evolution_settings("b", 7) == study.evolution_settings("b", 7)
@@ -230,14 +249,15 @@ def test_a_runs_settings_give_the_same_run_as_the_study() -> None:
     ("text", "message"),
     [
         ("{not json", "malformed JSON"),
-        ('{"evolution": {}}', "the keys evolution, simulation, condition, terrain"),
+        ('{"evolution": {}}', "the keys reference, evolution, simulation, condition, terrain"),
         (
-            '{"evolution": {"generations": -1}, "simulation": {}, "condition": {"terrain": "t"},'
-            ' "terrain": {"kind": "plain"}}',
+            '{"reference": {}, "evolution": {"generations": -1}, "simulation": {},'
+            ' "condition": {"terrain": "t"}, "terrain": {"kind": "plain"}}',
             "config key evolution.generations",
         ),
         (
-            '{"evolution": {}, "simulation": {}, "condition": {}, "terrain": {"kind": "plain"}}',
+            '{"reference": {}, "evolution": {}, "simulation": {}, "condition": {},'
+            ' "terrain": {"kind": "plain"}}',
             "condition.terrain",
         ),
     ],

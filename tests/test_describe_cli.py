@@ -181,13 +181,14 @@ def test_draw_pdf_is_reproducible(tmp_path):
 
 
 def test_draw_body_one_box_of_six_faces_per_part():
-    # spider: core + 4 bricks + 4 hinges of 2 boxes = 13 boxes → 78 faces in one collection
+    # spider: core + 4 bricks + 4 hinges of 3 boxes (frame, servo, plate) = 17 boxes → 102 faces
+    # in one collection
     fig = Figure()
     ax = fig.add_subplot(projection="3d")
     draw_body(ax, parse_body(SPIDER))
     FigureCanvasAgg(fig).draw()
     (collection,) = ax.collections
-    assert len(collection.get_paths()) == 13 * 6
+    assert len(collection.get_paths()) == 17 * 6
     # equal aspect: the box aspect follows the drawn extents (x and y equal for the spider)
     aspect = ax.get_box_aspect()
     assert aspect[0] == pytest.approx(aspect[1])

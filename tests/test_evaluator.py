@@ -1,5 +1,6 @@
 """The evaluator: held outputs, a walking snake, determinism over threads, servo tracking,
-linear actuators (stroke, force override), invalid robots (docs/method.md §3, §4, §5)."""
+linear actuators (stroke, force override), invalid robots (docs/method.md §3, §4, §5). The
+reference's servo law on its own: tests/test_reference_physics.py."""
 
 from __future__ import annotations
 
@@ -11,10 +12,11 @@ import numpy as np
 import pytest
 
 from evomorph.body.grid import place
-from evomorph.body.modules import DEFAULT_CATALOGUE
+from evomorph.body.modules import DEFAULT_CATALOGUE, catalogue_for
 from evomorph.body.tree import parse_body
 from evomorph.brain.weights import CpgWeights
 from evomorph.errors import InputError
+from evomorph.reference import NONE, ReferenceSwitches
 from evomorph.robot import Robot
 from evomorph.sim.evaluator import (
     Evaluator,
@@ -29,6 +31,8 @@ from evomorph.sim.random_bodies import random_robot_parts
 from evomorph.sim.terrain import plain_terrain, rough_terrain
 
 PLAIN = plain_terrain()
+#: evomorph's earlier model (every reference switch off): the position servo
+EARLIER = {"catalogue": catalogue_for(()), "reference": NONE}
 
 
 def _chain(n: int, kind: str = "hinge", orientation: int = 0) -> dict:
@@ -123,15 +127,16 @@ def test_results_identical_on_one_and_two_threads() -> None:
 
 
 def test_hinge_in_the_air_tracks_a_1hz_target() -> None:
-    """A servo with a brick, core fixed 0.5 m up, 8 Hz-held 0.5 rad sine at 1 Hz: RMS error
-    vs the held target ≈ 0.118 rad (bound 0.14), vs the continuous sine ≈ 0.218 (bound 0.25)."""
+    """evomorph's earlier position servo with a brick, core fixed 0.5 m up, 8 Hz-held 0.5 rad
+    sine at 1 Hz: RMS error vs the held target ≈ 0.118 rad (bound 0.14), vs the continuous
+    sine ≈ 0.218 (bound 0.25)."""
     tree = parse_body(
         {
             "type": "core",
             "children": {"front": {"type": "hinge", "children": {"front": {"type": "brick"}}}},
         }
     )
-    _, info = build_model(place(tree), PLAIN)
+    _, info = build_model(place(tree), PLAIN, EARLIER["catalogue"], reference=NONE)
     xml = info.xml.replace('<freejoint name="root"/>', "")
     xml = re.sub(r'<body name="core" pos="[^"]*"', '<body name="core" pos="0 0 0.5"', xml)
     model = mujoco.MjModel.from_xml_string(xml)
@@ -160,21 +165,22 @@ def _la_gait(prepared, settings) -> np.ndarray:
 
 @pytest.mark.parametrize("force", [DEFAULT_CATALOGUE.linear_actuator.max_force_n, 2.0])
 def test_linear_actuator_stroke_and_force_override(force: float) -> None:
-    """Slides stay within the stroke up to MuJoCo's soft end stops (measured: 5.5 mm with the
-    reference force under the robot's weight, 8 mm / 4.5 mm with 2 N landing impacts; bound
-    1 cm). The 2 N override moves the robot (measured 0.46 m), the reference force cannot."""
+    """Slides stay within the stroke up to MuJoCo's soft end stops (measured with the velocity
+    servo: 6.4 mm below the stop with 2 N landing impacts; bound 1 cm). The 2 N override moves
+    the robot (measured 0.13 m; 0.46 m with evomorph's earlier position servo, which follows a
+    2 Hz target more closely than a velocity loop closed at 8 Hz), the reference force cannot."""
     catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=force)
     settings = SimulationSettings(catalogue=catalogue, steering=False)
     prepared = prepare(_robot(LA_LEGGED), PLAIN, settings)
     model = prepared.model
-    np.testing.assert_allclose(model.actuator_forcerange, [[-force, force]] * 4)
+    np.testing.assert_allclose(model.tendon_frictionloss, [force] * 4)  # the effort limit
     slides: list[np.ndarray] = []
     result = run_episode(
         prepared,
         settings,
         controls=_la_gait(prepared, settings),
         schedule=make_schedule(settings, frame_hz=50.0),
-        on_frame=lambda m, d, t: slides.append(d.qpos[7:].copy()),
+        on_frame=lambda m, d, t: slides.append(d.qpos[prepared.info.servo_qpos_adr].copy()),
     )
     q = np.array(slides)
     stroke = catalogue.linear_actuator.stroke_m
@@ -182,7 +188,7 @@ def test_linear_actuator_stroke_and_force_override(force: float) -> None:
     assert q.min() > -0.01 and q.max() < stroke + 0.01
     moved = np.hypot(*np.subtract(result.end_xy, result.start_xy))
     if force == 2.0:
-        assert q.max() - q.min() > 0.7 * stroke and moved > 0.2
+        assert q.max() - q.min() > 0.7 * stroke and moved > 0.06
     else:
         assert moved < 0.01  # the reference 0.177 N cannot lift the robot
 
@@ -198,25 +204,41 @@ def test_la_target_in_metres_reproduces_the_reference_bug() -> None:
     )
     o = np.array([[0.5, 0.5], [-0.2, 0.02]])  # (hinge, LA) per tick
     for metres, la_target in ((False, [0.02625, 0.01785]), (True, [0.5, 0.02])):
-        settings = SimulationSettings(seconds=0.25, steering=False, la_target_metres=metres)
+        bugs = frozenset({"la_target_metres"} if metres else ())
+        settings = SimulationSettings(
+            seconds=0.25, steering=False, reference=ReferenceSwitches(bugs=bugs)
+        )
         prepared = prepare(_robot(tree), PLAIN, settings)
         assert prepared.info.actuator_kinds == ("hinge", "linear_actuator")
         ctrl = prepared.info.ctrl_offset + prepared.info.ctrl_gain * o
         np.testing.assert_allclose(ctrl[:, 0], [0.5, -0.2], rtol=0, atol=1e-15)
         np.testing.assert_allclose(ctrl[:, 1], la_target, rtol=0, atol=1e-15)
-        # MuJoCo clamps the LA's control to its stroke: 0.5 m becomes the 0.035 m stop
-        np.testing.assert_allclose(prepared.model.actuator_ctrlrange[1], [0.0, 0.035])
+        # the earlier position servo: MuJoCo clamps the LA's control to its stroke
+        earlier = SimulationSettings(seconds=0.25, **EARLIER)
+        model = prepare(_robot(tree), PLAIN, earlier).model
+        np.testing.assert_allclose(model.actuator_ctrlrange[1], [0.0, 0.035])
 
 
 def test_invalid_robots_do_not_stop_the_batch() -> None:
+    # the core's right brick wraps round to the back, where the servo of a second hinge sits in
+    # the core's place: two links that no joint joins overlap
     overlapping = parse_body(
         {
             "type": "core",
             "children": {
-                "back": {
+                "right": {
                     "type": "brick",
                     "children": {
-                        "right": {"type": "brick", "children": {"right": {"type": "brick"}}}
+                        "right": {
+                            "type": "brick",
+                            "children": {
+                                "right": {
+                                    "type": "hinge",
+                                    "orientation": 90,
+                                    "children": {"front": {"type": "hinge"}},
+                                }
+                            },
+                        }
                     },
                 }
             },
@@ -229,7 +251,7 @@ def test_invalid_robots_do_not_stop_the_batch() -> None:
             coupling=CpgWeights.random(place(SNAKE), np.random.default_rng(0)).coupling,
         ),
     )
-    robots = [_robot(SNAKE), Robot(overlapping, CpgWeights(own=())), huge, _robot(SNAKE, 1)]
+    robots = [_robot(SNAKE), _robot(overlapping), huge, _robot(SNAKE, 1)]
     settings = SimulationSettings(seconds=3.0)
     with Evaluator(PLAIN, settings, threads=2) as ev:
         results = ev.evaluate(robots)
@@ -242,7 +264,7 @@ def test_physics_blow_up_is_invalid(tmp_path, monkeypatch, caplog) -> None:
     """MuJoCo resets silently after BADQACC: the warning, not only NaN, marks it invalid, and
     MuJoCo's message goes to the reason and the log, not to ./MUJOCO_LOG.TXT."""
     monkeypatch.chdir(tmp_path)
-    settings = SimulationSettings(seconds=3.0)
+    settings = SimulationSettings(seconds=3.0, **EARLIER)
     prepared = prepare(_robot(SNAKE), PLAIN, settings)
     prepared.model.actuator_gainprm[:, 0] = 1e12  # absurd servo gain, unlimited force
     prepared.model.actuator_biasprm[:, 1] = -1e12

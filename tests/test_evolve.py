@@ -140,7 +140,7 @@ def test_a_runs_settings_give_the_run_of_its_study_file(reference, tmp_path, cap
     capsys.readouterr()
     assert main([*args[:2], "{}", *args[3:], "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err
-    assert "evomorph evolve: error: --settings:" in err and "the keys evolution" in err
+    assert "evomorph evolve: error: --settings:" in err and "the keys reference, evolution" in err
     # one of --config and --settings, not both
     assert main([*args, "--config", str(config), "--out", str(tmp_path / "both")]) == 2
     assert "not allowed with argument" in capsys.readouterr().err
@@ -305,7 +305,8 @@ def test_corrupt_or_foreign_state_is_refused_naming_the_file(reference, tmp_path
     state.write_text(json.dumps({**json.loads(good), "version": 1}))
     assert evolve_cli(config, run) == 2
     err = capsys.readouterr().err
-    assert str(state) in err and "version 1" in err and "reads version 2" in err
+    assert str(state) in err and "version 1" in err and "reads version 3" in err
+    assert "reference's robots" in err
     assert "survivor selection" in err and "cannot be continued" in err
     # corrupt (truncated) and foreign-format files
     for text in (good[: len(good) // 2], '{"format": "something-else"}', "\x00\xff garbage"):

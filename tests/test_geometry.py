@@ -1,4 +1,6 @@
-"""Physical layout at rest (docs/method.md §3 sizes): positions, masses, groups, overlap detection.
+"""Physical layout at rest (docs/method.md §3 sizes): positions, masses, groups, overlap
+detection, with evomorph's earlier module placement (every reference switch off);
+tests/test_reference_physics.py has the reference's.
 
 Sizes (length along F × width along R × height along U, m): core 0.089 × 0.089 × 0.045;
 brick 0.041 × 0.041 × 0.0355; hinge frame 0.022 × 0.03575 × 0.010, servo 0.0245 × 0.02575 ×
@@ -13,11 +15,13 @@ from named_bodies import OVERLAPPING, PLUS, SPIDER, WITH_LINEAR_ACTUATORS
 
 from evomorph.body.geometry import layout, overlapping_modules
 from evomorph.body.grid import place
-from evomorph.body.modules import DEFAULT_CATALOGUE
+from evomorph.body.modules import catalogue_for
 from evomorph.body.tree import parse_body
 
+EARLIER = catalogue_for(())
 
-def _layout(data, catalogue=DEFAULT_CATALOGUE):
+
+def _layout(data, catalogue=EARLIER):
     return layout(place(parse_body(data)), catalogue)
 
 
@@ -38,14 +42,12 @@ def test_masses_sum_to_the_catalogue(data, total):
     lay = _layout(data)
     assert sum(b.mass_kg for b in lay.boxes) == pytest.approx(total, abs=1e-12)
     body = place(parse_body(data))
-    assert sum(DEFAULT_CATALOGUE.mass_kg(m.type) for m in body.modules) == pytest.approx(total)
+    assert sum(EARLIER.mass_kg(m.type) for m in body.modules) == pytest.approx(total)
 
 
 def test_masses_with_a_resized_linear_actuator():
     # the paper's future-work LA: 0.0717 kg each → 0.090 + 0.0306 + 0.0107 + 3·0.0717 = 0.3464
-    catalogue = DEFAULT_CATALOGUE.with_linear_actuator(
-        length_m=0.123, stroke_m=0.10, mass_kg=0.0717
-    )
+    catalogue = EARLIER.with_linear_actuator(length_m=0.123, stroke_m=0.10, mass_kg=0.0717)
     lay = _layout(WITH_LINEAR_ACTUATORS, catalogue)
     assert sum(b.mass_kg for b in lay.boxes) == pytest.approx(0.3464, abs=1e-12)
 

@@ -1,4 +1,6 @@
-"""The MJCF builder: sizes, masses, joints, actuators, friction, placement, terrains."""
+"""The MJCF builder: sizes, masses, joints, actuators, friction, placement, terrains, with
+every reference switch off (evomorph's earlier model: position servos, robot-terrain contacts
+only); tests/test_reference_physics.py has the reference's model."""
 
 from __future__ import annotations
 
@@ -9,10 +11,11 @@ from named_bodies import OVERLAPPING
 
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
-from evomorph.body.modules import DEFAULT_CATALOGUE
+from evomorph.body.modules import catalogue_for
 from evomorph.body.tree import parse_body
+from evomorph.reference import NONE
 from evomorph.sim.mjcf import (
-    CLEARANCE_M,
+    EARLIER_CLEARANCE_M,
     FLAT_MARGIN_M,
     FLOOR_GAP_M,
     PhysicsOptions,
@@ -31,19 +34,26 @@ MIXED = {
 }
 
 
-def _compile(tree=MIXED, terrain=None, catalogue=DEFAULT_CATALOGUE, **physics):
+EARLIER = catalogue_for(NONE.physics)
+
+
+def _compile(tree=MIXED, terrain=None, catalogue=EARLIER, **physics):
     body = place(parse_body(tree))
     model, info = build_model(
-        body, terrain or plain_terrain(), catalogue, physics=PhysicsOptions(**physics)
+        body,
+        terrain or plain_terrain(),
+        catalogue,
+        physics=PhysicsOptions(**physics),
+        reference=NONE,
     )
     return body, model, info
 
 
 def test_masses_and_sizes_reach_the_model() -> None:
     body, model, info = _compile()
-    total = sum(DEFAULT_CATALOGUE.mass_kg(m.type) for m in body.modules)
+    total = sum(EARLIER.mass_kg(m.type) for m in body.modules)
     assert model.body_mass[1:].sum() == pytest.approx(total, rel=1e-9)
-    lay = layout(body)
+    lay = layout(body, EARLIER)
     for box in lay.boxes:
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"m{box.module}_{box.part}")
         assert gid >= 0
@@ -52,15 +62,15 @@ def test_masses_and_sizes_reach_the_model() -> None:
         body_id = model.geom_bodyid[gid]
         assert model.body_mass[body_id] >= box.mass_kg - 1e-12
     # core body: core box + the parent-side frames of its hinge and LA children
-    hinge, la = DEFAULT_CATALOGUE.hinge, DEFAULT_CATALOGUE.linear_actuator
-    core_mass = DEFAULT_CATALOGUE.core.box.mass_kg + 2 * hinge.frame.mass_kg + la.frame.mass_kg
+    hinge, la = EARLIER.hinge, EARLIER.linear_actuator
+    core_mass = EARLIER.core.box.mass_kg + 2 * hinge.frame.mass_kg + la.frame.mass_kg
     assert model.body_mass[info.core_body_id] == pytest.approx(core_mass)
     assert model.nbody == 1 + len(lay.group_parent)  # world + one body per rigid group
 
 
 def test_joints_actuators_friction_and_options() -> None:
     body, model, info = _compile()
-    hinge, la = DEFAULT_CATALOGUE.hinge, DEFAULT_CATALOGUE.linear_actuator
+    hinge, la = EARLIER.hinge, EARLIER.linear_actuator
     assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
     assert model.body_jntadr[info.core_body_id] == 0
     assert model.nu == len(body.actuators) == 4
@@ -106,7 +116,7 @@ def test_contacts_robot_with_ground_only_with_friction(kind: str) -> None:
     grounds = ["ground"] if kind == "plain" else ["field", "floor"]
     body, model, _ = _compile(terrain=terrain, friction=0.7)
     robot = [model.geom(g).name for g in range(model.ngeom) if model.geom_bodyid[g] > 0]
-    assert len(robot) == len(layout(body).boxes)
+    assert len(robot) == len(layout(body, EARLIER).boxes)
     # every robot geom meets every ground geom, and nothing else meets anything
     assert _contact_pairs(model) == {(g, r) for r in robot for g in grounds}
     assert model.npair == len(robot) * len(grounds)
@@ -121,7 +131,7 @@ def test_contacts_robot_with_ground_only_with_friction(kind: str) -> None:
 
 
 def test_linear_actuator_override_reaches_the_model() -> None:
-    catalogue = DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=2.0, stroke_m=0.1, length_m=0.1)
+    catalogue = EARLIER.with_linear_actuator(max_force_n=2.0, stroke_m=0.1, length_m=0.1)
     _, model, info = _compile(catalogue=catalogue)
     a = info.actuator_kinds.index("linear_actuator")
     np.testing.assert_allclose(model.actuator_forcerange[a], [-2.0, 2.0])
@@ -143,7 +153,7 @@ def test_spawn_two_centimetres_above_plain_ground() -> None:
         ],
         axis=0,
     )[2]
-    assert lowest == pytest.approx(CLEARANCE_M, abs=1e-9)
+    assert lowest == pytest.approx(EARLIER_CLEARANCE_M, abs=1e-9)
     np.testing.assert_allclose(data.qpos[:3], [0, 0, info.spawn_z_m])
     np.testing.assert_allclose(data.qpos[3:7], [1, 0, 0, 0])  # facing +y as built
 
@@ -157,7 +167,7 @@ def test_rough_terrain_height_field_and_border() -> None:
     h = terrain.heights_m
     x0, x1, y0, y1 = info.layout.footprint_m()
     assert info.spawn_z_m + info.layout.lowest_z_m == pytest.approx(
-        terrain.max_height_m(x0, x1, y0, y1) + CLEARANCE_M
+        terrain.max_height_m(x0, x1, y0, y1) + EARLIER_CLEARANCE_M
     )
     field = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "field")
     geomgroup = None
@@ -200,9 +210,9 @@ def test_rough_terrain_height_field_and_border() -> None:
 
 def test_overlapping_body_is_reported() -> None:
     body = place(parse_body(OVERLAPPING))
-    reason = body_problem(body)
+    reason = body_problem(body, EARLIER, reference=NONE)
     assert reason is not None and "overlap" in reason and "module 0 (core)" in reason
-    assert body_problem(place(parse_body(MIXED))) is None
+    assert body_problem(place(parse_body(MIXED)), EARLIER, reference=NONE) is None
 
 
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])

@@ -80,12 +80,14 @@ def test_rough_terrain_file(files, capsys) -> None:
 
 def test_overlapping_body_is_reported_invalid(files, capsys) -> None:
     path = Path(files["dir"]) / "overlap.json"
-    right = {"type": "brick", "children": {"right": {"type": "brick"}}}
-    path.write_text(
-        json.dumps(
-            {"type": "core", "children": {"back": {"type": "brick", "children": {"right": right}}}}
-        )
-    )
+    # the right brick's chain wraps round to the back, where a second hinge's servo sits in the
+    # core's place: two links that no joint joins overlap
+    hinges = {"type": "hinge", "orientation": 90, "children": {"front": {"type": "hinge"}}}
+    right = {
+        "type": "brick",
+        "children": {"right": {"type": "brick", "children": {"right": hinges}}},
+    }
+    path.write_text(json.dumps({"type": "core", "children": {"right": right}}))
     code, lines, _ = _run([str(path), "--random-brain", "0", "--seconds", "1"], capsys)
     assert code == 0
     assert lines[0]["valid"] is False and "overlap" in lines[0]["reason"]
@@ -158,8 +160,9 @@ def test_config_and_condition_simulate_as_the_condition_does(files, capsys, tmp_
 
 def test_mujoco_warnings_go_to_the_reason_and_stderr_not_to_a_log_file(tmp_path) -> None:
     """MuJoCo's default handler appends its warnings to ./MUJOCO_LOG.TXT: a robot that blows up
-    (legal flags: a 0.05 s step and 100 N linear actuators) leaves no such file in the folder the
-    command runs in; the warning is in its reason and on stderr."""
+    (a legal config: evomorph's earlier position servo, 100 N linear actuators and a 0.05 s
+    step; the reference's velocity servo stays stable there) leaves no such file in the folder
+    the command runs in; the warning is in its reason and on stderr."""
     legs = {"type": "linear_actuator", "children": {"front": {"type": "brick"}}}
     body = {
         "type": "core",
@@ -170,8 +173,25 @@ def test_mujoco_warnings_go_to_the_reason_and_stderr_not_to_a_log_file(tmp_path)
         },
     }
     (tmp_path / "robot.json").write_text(json.dumps(body))
+    study = {
+        "seeds": [1],
+        "reference": {"physics": [], "bugs": []},
+        "terrains": {"flat": {"kind": "plain"}},
+        "conditions": {
+            "la": {
+                "terrain": "flat",
+                "modules": ["brick", "hinge", "linear_actuator"],
+                "linear_actuator": {"force_n": 100.0},
+            },
+            "nola": {"terrain": "flat"},
+        },
+        "experiments": {"e": {"conditions": ["la", "nola"]}},
+    }
+    config = tmp_path.parent / f"{tmp_path.name}_study.json"
+    config.write_text(json.dumps(study))
     command = [sys.executable, "-m", "evomorph.cli", "simulate", "robot.json", "--random-brain"]
-    command += ["1", "--seconds", "5", "--timestep", "0.05", "--la-force", "100"]
+    command += ["1", "--seconds", "5", "--timestep", "0.05", "--config", str(config)]
+    command += ["--condition", "la"]
     proc = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout.splitlines()[0])

@@ -20,7 +20,7 @@ from synthetic_runs import history, write_run  # noqa: E402
 from evomorph import limits  # noqa: E402
 from evomorph.analysis.aggregate import RunSource, aggregate_runs  # noqa: E402
 from evomorph.analysis.io import write_csv_atomic  # noqa: E402
-from evomorph.body.modules import DEFAULT_CATALOGUE, MAX_MODULES  # noqa: E402
+from evomorph.body.modules import DEFAULT_CATALOGUE, MAX_MODULES, catalogue_for  # noqa: E402
 from evomorph.brain.weights import CpgWeights  # noqa: E402
 from evomorph.cli import main  # noqa: E402
 from evomorph.config import (  # noqa: E402
@@ -32,6 +32,7 @@ from evomorph.config import (  # noqa: E402
 )
 from evomorph.errors import InputError  # noqa: E402
 from evomorph.files import dumps_json, parse_json, parse_yaml  # noqa: E402
+from evomorph.reference import NONE  # noqa: E402
 from evomorph.robot import robot_from_dict  # noqa: E402
 from evomorph.sim.evaluator import (  # noqa: E402
     Evaluator,
@@ -441,7 +442,7 @@ def test_plain_terrains_take_no_parameters_in_the_config_either() -> None:
 @pytest.mark.parametrize(
     ("la", "named"),
     [
-        ({"stroke_m": 0.1}, "stroke_m: 0.1 m is longer than its length_m 0.058 m"),
+        ({"stroke_m": 0.1}, "stroke_m: 0.1 m is longer than its length_m 0.059 m"),
         ({"length_m": 0.1, "stroke_m": 0.1}, None),  # the paper's 10 cm LA
         ({"mass_kg": 1e6}, "conditions.plain_la.linear_actuator.mass_kg: 1000000.0 is greater"),
         ({"force_n": -5.0}, "conditions.plain_la.linear_actuator.force_n: -5.0 is less than"),
@@ -742,9 +743,14 @@ def test_an_output_path_that_is_a_folder_is_a_clean_error(tmp_path, capsys) -> N
 
 
 def test_a_model_mujoco_cannot_compile_is_an_invalid_robot_and_the_batch_goes_on() -> None:
-    la = dataclasses.replace(DEFAULT_CATALOGUE.linear_actuator, max_force_n=-5.0)
+    # a negative force range, which the config's bounds never let through, on evomorph's
+    # earlier position servo (the velocity servo has no force range to refuse)
+    earlier = catalogue_for(())
+    la = dataclasses.replace(earlier.linear_actuator, max_force_n=-5.0)
     settings = SimulationSettings(
-        seconds=0.5, catalogue=dataclasses.replace(DEFAULT_CATALOGUE, linear_actuator=la)
+        seconds=0.5,
+        catalogue=dataclasses.replace(earlier, linear_actuator=la),
+        reference=NONE,
     )
     robots = [robot_from_dict({"body": b, "brain": _brain(b)}) for b in (LA_BODY, BODY)]
     with Evaluator(plain_terrain(), settings) as evaluator:

@@ -22,7 +22,7 @@ from evomorph.config import load_study_config, study_config_from_dict
 from evomorph.errors import InputError
 from evomorph.evolution.simulated import terrain_identity
 from evomorph.sim.collada import height_grid_from_collada
-from evomorph.sim.mjcf import CLEARANCE_M, FLOOR_GAP_M, build_model
+from evomorph.sim.mjcf import FLOOR_GAP_M, REFERENCE_CLEARANCE_M, build_model
 from evomorph.sim.terrain import (
     FLAT_MARGIN_M,
     REFERENCE_MESH,
@@ -517,7 +517,7 @@ def test_reference_height_field_reproduces_every_vertex_and_its_extent():
     x0, x1, y0, y1 = info.layout.footprint_m()
     assert data.qpos[0] == 0.0 and data.qpos[1] == 0.0
     assert info.spawn_z_m + info.layout.lowest_z_m == pytest.approx(
-        t.max_height_m(x0, x1, y0, y1) + CLEARANCE_M
+        t.max_height_m(x0, x1, y0, y1) + REFERENCE_CLEARANCE_M
     )
 
 

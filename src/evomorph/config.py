@@ -22,9 +22,15 @@ from typing import TYPE_CHECKING, Any, TypedDict
 
 import jsonschema
 
-from evomorph.body.modules import ModuleCatalogue, ModuleType, catalogue_with_linear_actuator
+from evomorph.body.modules import (
+    ModuleCatalogue,
+    ModuleType,
+    catalogue_for,
+    catalogue_with_linear_actuator,
+)
 from evomorph.errors import InputError
 from evomorph.files import parse_json, parse_yaml, read_text
+from evomorph.reference import ReferenceSwitches
 
 if TYPE_CHECKING:
     from jsonschema.protocols import Validator
@@ -108,6 +114,9 @@ def validate_config(data: Any) -> dict[str, Any]:
         error = errors[0]
         if error.validator == "additionalProperties":
             message = error.message.replace("Additional properties are not allowed", "unknown key")
+            moved = isinstance(error.instance, Mapping) and "reference_bugs" in error.instance
+            if list(error.absolute_path) == ["evolution"] and moved:
+                message += "; the list of reference bugs is now the key reference.bugs"
         elif error.validator == "unevaluatedProperties":
             message = error.message.replace("Unevaluated properties are not allowed", "unknown key")
             kind = error.instance.get("kind") if isinstance(error.instance, dict) else None
@@ -302,6 +311,10 @@ def study_config_from_dict(data: Any) -> StudyConfig:
     """Validate ``data`` and check cross-references (a condition's terrain, an experiment's
     conditions); `InputError` naming the key."""
     cfg = validate_config(data)
+    reference = ReferenceSwitches(
+        physics=frozenset(cfg["reference"]["physics"]), bugs=frozenset(cfg["reference"]["bugs"])
+    )
+    base = catalogue_for(reference.physics)
     terrains = {name: TerrainConfig(name=name, **t) for name, t in cfg["terrains"].items()}
     for name, terrain in terrains.items():
         try:
@@ -316,7 +329,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
                 f"defined: {', '.join(terrains)}"
             )
         try:
-            catalogue = catalogue_with_linear_actuator(c.get("linear_actuator", {}))
+            catalogue = catalogue_with_linear_actuator(c.get("linear_actuator", {}), base)
         except ValueError as exc:
             raise InputError(f"config key conditions.{name}.linear_actuator: {exc}") from None
         conditions[name] = ConditionConfig(
@@ -359,7 +372,8 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             target_angle_rad=math.radians(sim["target_angle_deg"]),
             steering=sim["steering"],
             fitness_cap=sim["fitness_cap"],
-            la_target_metres="la_target_metres" in ev["reference_bugs"],
+            catalogue=base,
+            reference=reference,
         )
     except InputError as exc:
         raise _in_section("simulation", exc) from None
@@ -370,7 +384,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             generations=ev["generations"],
             initial_mutations=ev["initial_mutations"],
             random_streams=ev["random_streams"],
-            reference_bugs=tuple(ev["reference_bugs"]),
+            reference_bugs=tuple(sorted(reference.bugs)),
         )
     except InputError as exc:
         raise _in_section("evolution", exc) from None
@@ -399,11 +413,12 @@ def study_config_from_dict(data: Any) -> StudyConfig:
 
 def run_settings(config: Mapping[str, Any], condition: str) -> dict[str, Any]:
     """Everything one run of ``condition`` depends on, from a validated study config (defaults
-    filled in): its ``evolution`` and ``simulation`` sections and the entries of the condition
-    and of its terrain. Not the seeds, threads, analysis keys or other conditions.
-    `study_of_run` reads it back (``evomorph evolve --settings``)."""
+    filled in): its ``reference``, ``evolution`` and ``simulation`` sections and the entries
+    of the condition and of its terrain. Not the seeds, threads, analysis keys or other
+    conditions. `study_of_run` reads it back (``evomorph evolve --settings``)."""
     entry = config["conditions"][condition]
     return {
+        "reference": config["reference"],
         "evolution": config["evolution"],
         "simulation": config["simulation"],
         "condition": entry,
@@ -419,7 +434,7 @@ def study_of_run(settings: Any, condition: str, seed: int) -> StudyConfig:
         settings = parse_json(settings)
     if seed < 0:
         raise InputError(f"the run seed must be >= 0, got {seed}")
-    keys = ("evolution", "simulation", "condition", "terrain")
+    keys = ("reference", "evolution", "simulation", "condition", "terrain")
     if not isinstance(settings, Mapping) or set(settings) != set(keys):
         raise InputError(f"a run's settings are a JSON object with the keys {', '.join(keys)}")
     entry = settings["condition"]
@@ -429,6 +444,7 @@ def study_of_run(settings: Any, condition: str, seed: int) -> StudyConfig:
     return study_config_from_dict(
         {
             "seeds": [seed],
+            "reference": settings["reference"],
             "evolution": settings["evolution"],
             "simulation": settings["simulation"],
             "terrains": {terrain: settings["terrain"]},

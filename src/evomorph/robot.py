@@ -85,6 +85,20 @@ def load_robot(path: str | Path, *, rng: np.random.Generator | None = None) -> R
         raise InputError(f"{path}: {exc}") from None
 
 
+def load_robot_body(path: str | Path) -> BodyNode:
+    """The body of a robot JSON file, or of a bare body JSON file (a brain is not read
+    beyond its key); errors name the file."""
+    data = read_json(path)
+    try:
+        if not isinstance(data, dict):
+            raise InputError(f"a robot must be a JSON object, got {type(data).__name__}")
+        tree = parse_body(data.get("body", data))
+        _placed_body(tree)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+    return tree
+
+
 def fittest(candidates: Sequence[tuple[float, int]]) -> int:
     """The index of the best of (fitness, id) pairs by `BEST_RULE`: the highest fitness
     (−inf for an invalid individual), the lowest id on a tie."""

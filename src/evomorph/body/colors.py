@@ -9,6 +9,7 @@ PART_COLORS: dict[str, str] = {
     "brick": "#d62728",
     "frame": "#2ca02c",  # hinge frame
     "servo": "#176117",  # hinge servo
+    "servo2": "#176117",  # hinge plate at the servo's child face
     "la_frame": "#17c3d6",  # linear actuator frame
     "rod": "#0e7f8c",  # linear actuator rod
     "plate": "#0e7f8c",  # linear actuator end plate

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from evomorph.body.grid import Body, PlacedModule, Vec
+from evomorph.body.grid import Body, PlacedModule, Vec, neg
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 
 
@@ -47,11 +47,13 @@ class PlacedJoint:
 
 @dataclass(frozen=True, kw_only=True)
 class BodyLayout:
-    """All boxes and joints of a body at rest; ``group_parent[g]``: g's parent group (−1 for 0)."""
+    """All boxes and joints of a body at rest; ``group_parent[g]``: g's parent group (−1 for 0);
+    ``module_parent[i]``: module i's parent module (−1 for the core)."""
 
     boxes: tuple[PlacedBox, ...]
     joints: tuple[PlacedJoint, ...]
     group_parent: tuple[int, ...]
+    module_parent: tuple[int, ...] = ()
 
     @property
     def lowest_z_m(self) -> float:
@@ -163,41 +165,72 @@ def layout(body: Body, catalogue: ModuleCatalogue = DEFAULT_CATALOGUE) -> BodyLa
         if m.type is ModuleType.BRICK:
             brick = catalogue.brick.box
             length, width, _ = brick.size_m
-            segment("brick", group, start, 0.0, brick.size_m, brick.mass_kg)
-            center = _along(start, f, length / 2)
+            if catalogue.brick.slot_m is None:  # slots on the box's faces
+                segment("brick", group, start, 0.0, brick.size_m, brick.mass_kg)
+                center = _along(start, f, length / 2)
+                front, side = _along(start, f, length), width / 2
+            else:  # the box overhangs its slots
+                slot = catalogue.brick.slot_m
+                segment("brick", group, start, slot - length / 2, brick.size_m, brick.mass_kg)
+                center = _along(start, f, slot)
+                front, side = _along(start, f, 2 * slot), slot
             slot_points[m.index] = {
-                "front": _along(start, f, length),
-                "right": _along(center, r, width / 2),
-                "left": _along(center, r, -width / 2),
+                "front": front,
+                "right": _along(center, r, side),
+                "left": _along(center, r, -side),
             }
             child_group[m.index] = group
         elif m.type is ModuleType.HINGE:
             hinge = catalogue.hinge
             segment("frame", group, start, 0.0, hinge.frame.size_m, hinge.frame.mass_kg)
-            moving = moving_group("hinge", group, _along(start, f, hinge.axis_offset_m), r)
+            axis = neg(r) if hinge.axis_reversed else r
+            moving = moving_group("hinge", group, _along(start, f, hinge.axis_offset_m), axis)
             servo_begin = hinge.length_m - hinge.servo.size_m[0]
             segment("servo", moving, start, servo_begin, hinge.servo.size_m, hinge.servo.mass_kg)
+            if hinge.plate is not None:
+                plate = hinge.plate
+                plate_start = _along(start, axis, hinge.plate_offset_m)
+                plate_begin = hinge.length_m - plate.size_m[0]
+                segment("servo2", moving, plate_start, plate_begin, plate.size_m, plate.mass_kg)
             slot_points[m.index] = {"front": _along(start, f, hinge.length_m)}
             child_group[m.index] = moving
         else:
             la = catalogue.linear_actuator
             segment("frame", group, start, 0.0, la.frame.size_m, la.frame.mass_kg)
-            plate_begin = la.length_m - la.plate_size_m[0]
-            rod_begin = plate_begin - la.rod.size_m[0]
+            if la.plate_gap_m is None:  # the plate ends at the child face, the rod behind it
+                plate_begin = la.length_m - la.plate_size_m[0]
+                rod_begin = plate_begin - la.rod.size_m[0]
+            else:  # the rod ends at the child face, the plate beyond it
+                rod_begin = la.length_m - la.rod.size_m[0]
+                plate_begin = la.length_m + la.plate_gap_m
             moving = moving_group("slide", group, _along(start, f, rod_begin), f)
             plate_mass = la.rod.mass_kg * la.plate_mass_share
             segment("rod", moving, start, rod_begin, la.rod.size_m, la.rod.mass_kg - plate_mass)
             segment("plate", moving, start, plate_begin, la.plate_size_m, plate_mass)
             slot_points[m.index] = {"front": _along(start, f, la.length_m)}
             child_group[m.index] = moving
-    return BodyLayout(boxes=tuple(boxes), joints=tuple(joints), group_parent=tuple(group_parent))
+    return BodyLayout(
+        boxes=tuple(boxes),
+        joints=tuple(joints),
+        group_parent=tuple(group_parent),
+        module_parent=tuple(-1 if m.parent is None else m.parent for m in body.modules),
+    )
+
+
+def joined(body_layout: BodyLayout, g1: int, g2: int) -> bool:
+    """Whether rigid groups ``g1`` and ``g2`` are one group or joined by a joint (one is the
+    other's parent group)."""
+    parent = body_layout.group_parent
+    return g1 == g2 or parent[g1] == g2 or parent[g2] == g1
 
 
 def overlapping_modules(
-    body_layout: BodyLayout, *, tolerance_m: float = 1e-4
+    body_layout: BodyLayout, *, tolerance_m: float = 1e-4, unjoined_only: bool = False
 ) -> list[tuple[int, int]]:
     """Pairs of distinct modules (indices) whose boxes interpenetrate by more than
-    ``tolerance_m`` along every axis at rest. Touching faces (parent and child) do not count."""
+    ``tolerance_m`` along every axis at rest. A module and its parent, which meet at a slot
+    (face to face, or a brick overhanging its slot), do not count. ``unjoined_only``: count
+    only boxes of rigid groups that no joint joins (`joined`), the reference's rule."""
     boxes = body_layout.boxes
     centers = np.array([b.center_m for b in boxes])
     halves = np.array([b.half_size_m for b in boxes])
@@ -206,5 +239,15 @@ def overlapping_modules(
         centers[:, None, :] - centers[None, :, :]
     )
     hit = np.all(depth > tolerance_m, axis=2) & (modules[:, None] < modules[None, :])
-    pairs = {(int(modules[i]), int(modules[j])) for i, j in zip(*np.nonzero(hit), strict=True)}
+    parent = body_layout.module_parent
+    found = (
+        (i, j)
+        for i, j in zip(*np.nonzero(hit), strict=True)
+        if parent[modules[j]] != modules[i] and parent[modules[i]] != modules[j]
+    )
+    if unjoined_only:
+        found = (
+            (i, j) for i, j in found if not joined(body_layout, boxes[i].group, boxes[j].group)
+        )
+    pairs = {(int(modules[i]), int(modules[j])) for i, j in found}
     return sorted(pairs)

@@ -9,7 +9,7 @@ its up axis U.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
@@ -54,18 +54,72 @@ class BoxPart:
     mass_kg: float
 
 
+#: The reference hinge's third collision box, ``servo2`` (`evomorph.reference`,
+#: ``hinge_plate``): massless, its child-side face the hinge's child face, offset
+#: `HINGE_PLATE_OFFSET_M` along the joint axis.
+HINGE_PLATE = BoxPart(size_m=(0.001, 0.034, 0.034), mass_kg=0.0)
+HINGE_PLATE_OFFSET_M = 0.001
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModulePlacement:
+    """Where a module's parts sit along its limb, in m from its parent face: as the reference
+    builds them (``module_geometry``, `REFERENCE_PLACEMENT`) or as evomorph's earlier model
+    had them (`EARLIER_PLACEMENT`).
+
+    ``brick_slot_m``: a brick's slots from its centre (its box overhangs a slot by the rest of
+    its half size), or None for slots on its faces; ``hinge_length_m``: a hinge's parent face
+    to child face; ``hinge_axis_m``: to its joint axis, which is the module's right axis R, or −R if
+    ``hinge_axis_reversed``; ``la_length_m``: a retracted linear actuator's parent face to
+    child face; ``la_plate_gap_m``: None if the end plate ends at the child face with the rod
+    behind it, else the rod ends at the child face and the plate begins that far beyond it."""
+
+    brick_slot_m: float | None
+    hinge_length_m: float
+    hinge_axis_m: float
+    hinge_axis_reversed: bool
+    la_length_m: float
+    la_plate_gap_m: float | None
+
+
+#: revolve_module.py at b4988940 (docs/reproduction.md, "module geometry").
+REFERENCE_PLACEMENT = ModulePlacement(
+    brick_slot_m=0.019,
+    hinge_length_m=0.038775,
+    hinge_axis_m=0.01565,
+    hinge_axis_reversed=True,
+    la_length_m=0.059,
+    la_plate_gap_m=0.002,
+)
+EARLIER_PLACEMENT = ModulePlacement(
+    brick_slot_m=None,
+    hinge_length_m=0.038,
+    hinge_axis_m=0.0175,
+    hinge_axis_reversed=False,
+    la_length_m=0.058,
+    la_plate_gap_m=None,
+)
+#: The reference linear actuator's end plate, massless (``la_plate``); evomorph's earlier
+#: model had `EARLIER_LA_PLATE_SIZE_M` carrying `EARLIER_LA_PLATE_MASS_SHARE` of the rod.
+REFERENCE_LA_PLATE_SIZE_M = (0.001, 0.005, 0.005)
+EARLIER_LA_PLATE_SIZE_M = (0.002, 0.02, 0.02)
+EARLIER_LA_PLATE_MASS_SHARE = 0.2
+
+
 @dataclass(frozen=True, kw_only=True)
 class CoreSpec:
-    """The core module C: holds the controller; four lateral slots."""
+    """The core module C: holds the controller; four lateral slots on its faces."""
 
     box: BoxPart = BoxPart(size_m=(0.089, 0.089, 0.045), mass_kg=0.090)
 
 
 @dataclass(frozen=True, kw_only=True)
 class BrickSpec:
-    """The fixed brick B: parent face plus front, right and left slots."""
+    """The fixed brick B: parent face plus front, right and left slots, each ``slot_m`` from
+    its centre (None: on the box's faces)."""
 
     box: BoxPart = BoxPart(size_m=(0.041, 0.041, 0.0355), mass_kg=0.0102)
+    slot_m: float | None = REFERENCE_PLACEMENT.brick_slot_m
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -73,14 +127,23 @@ class HingeSpec:
     """The active hinge A: a frame on the parent side, a servo on the child side, a revolute joint.
 
     ``length_m`` is the distance from the parent face to the child face; the frame starts at
-    the parent face, the servo ends at the child face, and the joint axis (the module's R axis)
-    passes ``axis_offset_m`` from the parent face, where frame and servo overlap.
+    the parent face, the servo ends at the child face, and the joint axis (the module's R axis,
+    or −R if ``axis_reversed``) passes ``axis_offset_m`` from the parent face, where frame and
+    servo overlap. ``plate``: a third box on the servo's side whose child-side face is the
+    module's child face, ``plate_offset_m`` along the joint axis (the reference's massless
+    ``servo2``), or None.
+
+    kp, damping and armature belong to evomorph's position servo; the velocity servo
+    (`evomorph.reference`, ``velocity_servo``) has none, as the reference.
     """
 
     frame: BoxPart = BoxPart(size_m=(0.022, 0.03575, 0.010), mass_kg=0.0017)
     servo: BoxPart = BoxPart(size_m=(0.0245, 0.02575, 0.015), mass_kg=0.009)
-    length_m: float = 0.038
-    axis_offset_m: float = 0.0175
+    plate: BoxPart | None = HINGE_PLATE
+    plate_offset_m: float = HINGE_PLATE_OFFSET_M
+    length_m: float = REFERENCE_PLACEMENT.hinge_length_m
+    axis_offset_m: float = REFERENCE_PLACEMENT.hinge_axis_m
+    axis_reversed: bool = REFERENCE_PLACEMENT.hinge_axis_reversed
     range_rad: float = 0.785
     max_torque_nm: float = 0.17658
     max_speed_rad_s: float = 5.236
@@ -94,22 +157,27 @@ class HingeSpec:
 
     @property
     def mass_kg(self) -> float:
-        return self.frame.mass_kg + self.servo.mass_kg
+        plate = 0.0 if self.plate is None else self.plate.mass_kg
+        return self.frame.mass_kg + self.servo.mass_kg + plate
 
 
 @dataclass(frozen=True, kw_only=True)
 class LinearActuatorSpec:
     """The linear actuator LA: a fixed frame and a rod sliding along the limb (prismatic joint).
 
-    ``length_m`` is the retracted distance from the parent face to the child face (the rod's
-    end plate). The rod extends by 0 … ``stroke_m``. The end plate is part of the rod's mass.
+    ``length_m`` is the retracted distance from the parent face to the child face. The rod
+    extends by 0 … ``stroke_m``. The end plate carries ``plate_mass_share`` of the rod's
+    mass; with ``plate_gap_m`` None it ends at the child face and the rod ends where it
+    begins, otherwise the rod ends at the child face and the plate begins ``plate_gap_m``
+    beyond it (the reference's layout). kp and armature belong to evomorph's position servo.
     """
 
     frame: BoxPart = BoxPart(size_m=(0.045, 0.01575, 0.015), mass_kg=0.0017)
     rod: BoxPart = BoxPart(size_m=(0.035, 0.005, 0.005), mass_kg=0.009)
-    plate_size_m: tuple[float, float, float] = (0.002, 0.02, 0.02)
-    plate_mass_share: float = 0.2
-    length_m: float = 0.058
+    plate_size_m: tuple[float, float, float] = REFERENCE_LA_PLATE_SIZE_M
+    plate_mass_share: float = 0.0
+    plate_gap_m: float | None = REFERENCE_PLACEMENT.la_plate_gap_m
+    length_m: float = REFERENCE_PLACEMENT.la_length_m
     stroke_m: float = 0.035
     max_force_n: float = 0.17658
     max_speed_m_s: float = 5.236
@@ -190,7 +258,36 @@ class ModuleCatalogue:
         raise ValueError(f"unknown module type {module_type!r}")
 
 
+#: The modules as the reference built them (every body item of `evomorph.reference.PHYSICS`).
 DEFAULT_CATALOGUE = ModuleCatalogue()
+
+
+def catalogue_for(physics: Collection[str]) -> ModuleCatalogue:
+    """The module catalogue with the body items of `evomorph.reference.PHYSICS` in ``physics``
+    (``hinge_plate``, ``module_geometry``, ``la_plate``) as the reference built them and the
+    others as evomorph's earlier model had them."""
+    place = REFERENCE_PLACEMENT if "module_geometry" in physics else EARLIER_PLACEMENT
+    brick = dataclasses.replace(DEFAULT_CATALOGUE.brick, slot_m=place.brick_slot_m)
+    hinge = dataclasses.replace(
+        DEFAULT_CATALOGUE.hinge,
+        plate=HINGE_PLATE if "hinge_plate" in physics else None,
+        length_m=place.hinge_length_m,
+        axis_offset_m=place.hinge_axis_m,
+        axis_reversed=place.hinge_axis_reversed,
+    )
+    la = dataclasses.replace(
+        DEFAULT_CATALOGUE.linear_actuator,
+        length_m=place.la_length_m,
+        plate_gap_m=place.la_plate_gap_m,
+    )
+    if "la_plate" not in physics:
+        la = dataclasses.replace(
+            la,
+            plate_size_m=EARLIER_LA_PLATE_SIZE_M,
+            plate_mass_share=EARLIER_LA_PLATE_MASS_SHARE,
+        )
+    catalogue = dataclasses.replace(DEFAULT_CATALOGUE, brick=brick, hinge=hinge, linear_actuator=la)
+    return DEFAULT_CATALOGUE if catalogue == DEFAULT_CATALOGUE else catalogue
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -226,16 +323,31 @@ LA_OVERRIDES: tuple[LinearActuatorOverride, ...] = (
 )
 
 
-def catalogue_with_linear_actuator(overrides: Mapping[str, float]) -> ModuleCatalogue:
-    """`DEFAULT_CATALOGUE` with its linear actuator resized by ``overrides``, keyed as a
-    condition's ``linear_actuator`` block is (the keys of `LA_OVERRIDES`); `DEFAULT_CATALOGUE`
-    itself for none. `InputError` for an unknown key or a value out of bounds."""
+def catalogue_agrees(catalogue: ModuleCatalogue, physics: Collection[str]) -> bool:
+    """Whether ``catalogue``'s brick, hinge and linear-actuator layout are those
+    `catalogue_for` gives for ``physics`` (its linear actuator may be resized)."""
+    expected = catalogue_for(physics)
+    la, want = catalogue.linear_actuator, expected.linear_actuator
+    layout = ("plate_size_m", "plate_mass_share", "plate_gap_m")
+    return (
+        catalogue.brick == expected.brick
+        and catalogue.hinge == expected.hinge
+        and all(getattr(la, k) == getattr(want, k) for k in layout)
+    )
+
+
+def catalogue_with_linear_actuator(
+    overrides: Mapping[str, float], base: ModuleCatalogue | None = None
+) -> ModuleCatalogue:
+    """``base`` (`DEFAULT_CATALOGUE` if None) with its linear actuator resized by
+    ``overrides``, keyed as a condition's ``linear_actuator`` block is (the keys of
+    `LA_OVERRIDES`); ``base`` itself for none. `InputError` for an unknown key or a value
+    out of bounds."""
+    base = DEFAULT_CATALOGUE if base is None else base
     fields = {o.key: o.field for o in LA_OVERRIDES}
     unknown = sorted(set(overrides) - fields.keys())
     if unknown:
         raise InputError(f"unknown linear actuator key(s) {unknown}; allowed: {', '.join(fields)}")
     if not overrides:
-        return DEFAULT_CATALOGUE
-    return DEFAULT_CATALOGUE.with_linear_actuator(
-        **{fields[key]: value for key, value in overrides.items()}
-    )
+        return base
+    return base.with_linear_actuator(**{fields[key]: value for key, value in overrides.items()})

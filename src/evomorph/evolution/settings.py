@@ -17,24 +17,11 @@ from evomorph.genome.neat_config import (
     RandomState,
     random_state_for,
 )
+from evomorph.reference import BUGS
 
 #: How a run's random streams are seeded: from (condition, seed), or from the seed alone, so
 #: that runs of different conditions with one seed share their random numbers.
 RANDOM_STREAMS: tuple[str, ...] = ("independent", "common")
-
-#: The reference code's bugs a run can reproduce (``evolution.reference_bugs``), by name;
-#: evomorph does the corrected thing unless a name is listed.
-REFERENCE_BUGS: dict[str, str] = {
-    "copy_parent_1": (
-        "no crossover: every genome has the ID 0, and MultiNEAT's Mate returns the mother "
-        "for equal IDs, so the child is a copy of parent 1"
-    ),
-    **CPPN_REFERENCE_BUGS,
-    "la_target_metres": (
-        "the linear actuator's target is the CPG output o in metres, as the reference's "
-        "position motor does for every joint, instead of (o + 1)/2 of the stroke"
-    ),
-}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -43,7 +30,8 @@ class EASettings:
     size mu, offspring lambda, generations, initial mutations of a genome, how the runs' random
     streams are seeded (``random_streams``: independent or common, see
     `EvolutionSettings.random_state`), the reference code's bugs to reproduce
-    (``reference_bugs``: names of `REFERENCE_BUGS`, stored sorted) and the CPPN operators.
+    (``reference_bugs``: the study's names of `evomorph.reference.BUGS`, stored sorted; the
+    genome and the EA act on theirs) and the CPPN operators.
     A study config's ``evolution`` section; `for_run` gives the settings of one run."""
 
     population_size: int
@@ -60,15 +48,10 @@ class EASettings:
         if isinstance(self.reference_bugs, str) or not all(
             isinstance(b, str) for b in self.reference_bugs
         ):
-            raise InputError(
-                f"evolution reference_bugs must be a list of names, got {self.reference_bugs!r}"
-            )
-        unknown = sorted(set(self.reference_bugs) - REFERENCE_BUGS.keys())
+            raise InputError(f"reference bugs must be a list of names, got {self.reference_bugs!r}")
+        unknown = sorted(set(self.reference_bugs) - BUGS.keys())
         if unknown:
-            raise InputError(
-                f"evolution reference_bugs: unknown name(s) {unknown}; known: "
-                f"{', '.join(REFERENCE_BUGS)}"
-            )
+            raise InputError(f"reference bugs: unknown name(s) {unknown}; known: {', '.join(BUGS)}")
         object.__setattr__(self, "reference_bugs", tuple(sorted(set(self.reference_bugs))))
         if self.random_streams not in RANDOM_STREAMS:
             raise InputError(

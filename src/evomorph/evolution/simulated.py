@@ -38,9 +38,18 @@ def terrain_identity(terrain: Terrain) -> dict[str, Any]:
     }
 
 
+def _identity_value(value: object) -> object:
+    """A JSON-ready stand-in for what `json` cannot write: a set as its sorted list (so that
+    the identity does not depend on the process's hash seed), anything else as its text."""
+    if isinstance(value, set | frozenset):
+        return sorted(value)
+    return str(value)
+
+
 def simulation_identity(settings: SimulationSettings) -> dict[str, Any]:
-    """The simulation settings (module catalogue included) as JSON-ready data."""
-    return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
+    """The simulation settings (module catalogue and reference switches included) as
+    JSON-ready data."""
+    return json.loads(json.dumps(dataclasses.asdict(settings), default=_identity_value))
 
 
 def evolve_simulated(

@@ -27,10 +27,16 @@ from evomorph.errors import InputError
 from evomorph.files import atomic_output
 
 STATE_FORMAT = "evomorph-evolve-state"
-STATE_VERSION = 2
+STATE_VERSION = 3
 
 #: Why a state file of an older version cannot be resumed: what changed in each version.
 STATE_CHANGES: dict[int, str] = {
+    3: (
+        "version 3 simulates the reference's robots by default (the hinge's plate, "
+        "self-collision, the velocity servo, the 3 cm spawn clearance, the overlap rule, the "
+        "hinge and linear-actuator geometry: the config's reference section), so a run "
+        "started before cannot be continued with the same results"
+    ),
     2: (
         "version 2 follows the reference code (MultiNEAT's CPPNs and operators, the core's "
         "growth order, the CPG's coupling direction, actuator order and output, survivor "

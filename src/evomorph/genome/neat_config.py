@@ -40,22 +40,13 @@ from neat.innovation import InnovationTracker
 
 from evomorph.errors import InputError
 from evomorph.genome.cppn import ACTIVATIONS, HIDDEN_ACTIVATIONS, OUTPUT_ACTIVATION, Cppn
+from evomorph.reference import BUGS
 
 RandomState = tuple[Any, ...]
 
-#: The reference's CPPN bugs a run can reproduce (names in ``evolution.reference_bugs``).
+#: The reference's CPPN bugs a run can reproduce (`evomorph.reference.BUGS` of the genome).
 CPPN_REFERENCE_BUGS: dict[str, str] = {
-    "one_activation_step": (
-        "each CPPN query is one MultiNEAT Activate() step from the state the previous query "
-        "left (hidden values lag one query); add-link may then close loops"
-    ),
-    "discarded_severe_weights": (
-        "a severe weight mutation draws a new weight for every link and stores none"
-    ),
-    "bias_is_last_input": (
-        "MultiNEAT's bias neuron, whose links add-neuron never splits, is the last input "
-        "(d, z2) rather than the constant 1"
-    ),
+    name: switch.does for name, switch in BUGS.items() if switch.layer == "genome"
 }
 
 

@@ -180,19 +180,47 @@ properties:
           the seed alone, so runs of two conditions with one seed share their random numbers
         enum: [independent, common]
         default: independent
-      reference_bugs:
-        description: >-
-          bugs of the reference code to reproduce (config/README.md); none by default,
-          so evomorph does the corrected thing
+  reference:
+    description: >-
+      what of the reference study's computation to reproduce (config/README.md,
+      evomorph.reference): its physics, all on by default, and its bugs, none by default.
+      Both empty give evomorph's model before the reference physics were added
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      physics:
+        description: reference behaviours of the body and the simulation to reproduce
         type: array
         items:
-          type: string
+          enum:
+            - hinge_plate
+            - self_collision
+            - velocity_servo
+            - spawn_clearance
+            - joined_links_overlap
+            - module_geometry
+            - la_plate
+        uniqueItems: true
+        default:
+          - hinge_plate
+          - self_collision
+          - velocity_servo
+          - spawn_clearance
+          - joined_links_overlap
+          - module_geometry
+          - la_plate
+      bugs:
+        description: bugs of the reference code to reproduce; none by default
+        type: array
+        items:
           enum:
             - copy_parent_1
             - one_activation_step
             - discarded_severe_weights
             - bias_is_last_input
             - la_target_metres
+            - spawn_ignores_terrain
         uniqueItems: true
         default: []
   simulation:

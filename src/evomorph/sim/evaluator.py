@@ -25,6 +25,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import xml.dom.minidom as xml_dom
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -36,14 +37,21 @@ from threadpoolctl import ThreadpoolController, threadpool_limits
 
 from evomorph import limits
 from evomorph.body.geometry import layout
-from evomorph.body.grid import place
-from evomorph.body.modules import ACTUATED_TYPES, DEFAULT_CATALOGUE, MAX_MODULES, ModuleCatalogue
+from evomorph.body.grid import Body, place
+from evomorph.body.modules import (
+    ACTUATED_TYPES,
+    DEFAULT_CATALOGUE,
+    MAX_MODULES,
+    ModuleCatalogue,
+    catalogue_agrees,
+)
 from evomorph.body.tree import BodyError
 from evomorph.brain.cpg import control_ticks, cpg_outputs, heading_error, steering_factor
 from evomorph.errors import InputError
 from evomorph.fitness import directed_locomotion, path_length_m
+from evomorph.reference import ReferenceSwitches
 from evomorph.robot import Robot
-from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model
+from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model, mjcf_xml
 from evomorph.sim.mjlog import route_warnings
 from evomorph.sim.timers import timers_off
 
@@ -54,6 +62,10 @@ if TYPE_CHECKING:
 TARGET_DISTANCE_M = 10.0
 #: A core farther than this (m) from the origin, or this far below the terrain, has exploded.
 EXPLODED_M = 100.0
+#: The reference servo's proportional gain on the position error, and its clamp (rad or m)
+#: of gain × error before dividing by the control period (`_VelocityServo`).
+SERVO_GAIN = 0.9
+SERVO_STEP_LIMIT = 1.0
 
 _BAD_WARNINGS = (
     ("BADQACC", mujoco.mjtWarning.mjWARN_BADQACC),
@@ -68,9 +80,10 @@ _BAD_WARNINGS = (
 class SimulationSettings:
     """How robots are simulated: duration (s), physics step (s), control and sampling rates
     (Hz), target direction β0 (rad from +x), steering on/off, fitness cap, module catalogue,
-    friction cone and impratio (see docs/reproduction.md for the choice), and
-    ``la_target_metres``: the reference's LA control (target o m instead of (o + 1)/2 ·
-    stroke; `evomorph.sim.mjcf.build_model`)."""
+    friction cone and impratio (see docs/reproduction.md for the choice), and ``reference``:
+    the reference behaviours and bugs the model and controller reproduce
+    (`evomorph.reference`; the catalogue's body items must agree with its physics, see
+    `evomorph.body.modules.catalogue_for`)."""
 
     seconds: float = 30.0
     timestep_s: float = 0.005
@@ -82,9 +95,15 @@ class SimulationSettings:
     catalogue: ModuleCatalogue = DEFAULT_CATALOGUE
     cone: str = "pyramidal"
     impratio: float = 1.0
-    la_target_metres: bool = False
+    reference: ReferenceSwitches = field(default_factory=ReferenceSwitches)
 
     def __post_init__(self) -> None:
+        if not catalogue_agrees(self.catalogue, self.reference.physics):
+            raise InputError(
+                "simulation catalogue: its hinge and linear-actuator geometry do not agree with "
+                f"reference physics {sorted(self.reference.physics)}; build it with "
+                "evomorph.body.modules.catalogue_for"
+            )
         for name in ("seconds", "timestep_s", "control_hz", "sample_hz"):
             limits.check(f"simulation.{name}", getattr(self, name), f"simulation.{name}")
         for name in ("target_angle_rad", "impratio"):
@@ -246,7 +265,7 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
     except BodyError as exc:  # two modules in one grid cell: they would overlap physically
         return f"modules overlap: {exc}"
     lay = layout(body, settings.catalogue)
-    problem = body_problem(body, settings.catalogue, body_layout=lay)
+    problem = body_problem(body, settings.catalogue, body_layout=lay, reference=settings.reference)
     if problem is not None:
         return problem
     robot.brain.check_matches(body)
@@ -257,7 +276,7 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
             settings.catalogue,
             physics=settings.physics,
             body_layout=lay,
-            la_target_metres=settings.la_target_metres,
+            reference=settings.reference,
         )
     except ValueError as exc:  # MuJoCo's compiler refused the model
         return f"MuJoCo cannot compile the robot: {' '.join(str(exc).split())}"
@@ -274,6 +293,36 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
     right = scaled * (info.side > 0)
     left = scaled * (info.side < 0)
     return PreparedRobot(model=model, info=info, base=base, right=right, left=left)
+
+
+def model_xml(body: Body, terrain: Terrain, settings: SimulationSettings) -> str:
+    """The MJCF that an evaluation of ``body`` on ``terrain`` with ``settings`` compiles, with
+    the height field's heights written in and a comment saying how the evaluator drives it,
+    indented: a model that MuJoCo's own viewer opens (``evomorph mjcf``)."""
+    xml, _, _ = mjcf_xml(
+        body,
+        terrain,
+        settings.catalogue,
+        physics=settings.physics,
+        reference=settings.reference,
+        heights=True,
+    )
+    ref = settings.reference.to_dict()
+    if settings.reference.on("velocity_servo"):
+        drive = (
+            f"at {settings.control_hz:g} Hz the evaluator sets the velocity of each motorN "
+            f"hinge to clamp(clamp({SERVO_GAIN}*(target - q), +-{SERVO_STEP_LIMIT}) / "
+            f"{1 / settings.control_hz:g} s, +-max speed); tendon servoN holds joint jN at "
+            "that velocity with at most its frictionloss (the effort limit)"
+        )
+    else:
+        drive = f"at {settings.control_hz:g} Hz the evaluator sets each actuator aN's target"
+    note = (
+        f"<!-- evomorph: reference physics {ref['physics']}, bugs {ref['bugs']}; {drive}; "
+        f"the episode lasts {settings.seconds:g} s -->"
+    )
+    pretty = xml_dom.parseString(xml.replace("<mujoco", f"{note}<mujoco", 1))
+    return pretty.toprettyxml(indent="  ")
 
 
 FrameCallback = Callable[[mujoco.MjModel, mujoco.MjData, float], None]
@@ -317,6 +366,8 @@ def run_episode(
     pose = qpos[a : a + 7]  # views into the MjData buffers, made once
     position = qpos[a : a + 3]
     base_rows, left_rows, right_rows = list(base), list(left), list(right)
+    servo = _VelocityServo(info, settings) if info.velocity_servo else None
+    target = ctrl if servo is None else np.empty(base.shape[1])
     for nstep, tick, sample, frame, t in zip(
         schedule.nstep,
         schedule.tick,
@@ -335,14 +386,47 @@ def run_episode(
                 theta = heading_error(fx, fy, target_x - px, target_y - py)  # > 0: to the left
                 s = steering_factor(theta)
                 multiply(left_rows[tick] if theta > 0 else right_rows[tick], 1.0 - s, out=tmp)
-                subtract(base_rows[tick], tmp, out=ctrl)
+                subtract(base_rows[tick], tmp, out=target)
             else:
-                ctrl[:] = base_rows[tick]
+                target[:] = base_rows[tick]
+            if servo is not None:
+                servo.command(target, qpos, data.qvel)
         if frame and on_frame is not None:
             on_frame(model, data, t)
         if nstep:
             step(model, data, nstep)
     return _score(data, traj, settings)
+
+
+class _VelocityServo:
+    """The reference's servo law (`evomorph.reference`, ``velocity_servo``): at each control
+    update, the velocity that would close ``SERVO_GAIN`` of the position error within one
+    control period, v = clamp(clamp(gain·(target − q), ±1) / Δt, ±max speed) (rad/s or m/s),
+    held until the next update by the joint's motor, whose force is limited to the effort
+    limit (`evomorph.sim.mjcf.MOTOR_ARMATURE`). As in the reference, the target is not
+    clamped to the joint's range: a target beyond a stop drives the joint into it."""
+
+    def __init__(self, info: ModelInfo, settings: SimulationSettings) -> None:
+        self.adr = info.servo_qpos_adr
+        self.motor = info.motor_dof_adr
+        self.period_s = 1.0 / settings.control_hz
+        speeds = {
+            "hinge": settings.catalogue.hinge.max_speed_rad_s,
+            "linear_actuator": settings.catalogue.linear_actuator.max_speed_m_s,
+        }
+        self.max_speed = np.array([speeds[k] for k in info.actuator_kinds], dtype=float)
+        self.error = np.empty(len(self.adr))
+
+    def command(self, target: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Set the motors' velocities in ``qvel`` so that they drive the joints (positions in
+        ``qpos``) toward ``target``."""
+        error = self.error
+        np.subtract(target, qpos[self.adr], out=error)
+        error *= SERVO_GAIN
+        np.clip(error, -SERVO_STEP_LIMIT, SERVO_STEP_LIMIT, out=error)
+        error /= self.period_s
+        np.clip(error, -self.max_speed, self.max_speed, out=error)
+        qvel[self.motor] = error
 
 
 def _score(data: mujoco.MjData, traj: np.ndarray, settings: SimulationSettings) -> EvaluationResult:

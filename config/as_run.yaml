@@ -1,0 +1,70 @@
+# The as-run study: the replication's design (config/replication.yaml: 20 runs per condition,
+# mu 30, lambda 15, 50 generations, 30 s evaluations, the reference hills) with the authors'
+# computation as close as MuJoCo comes: every reference behaviour of the body and the
+# simulation and every bug of the reference code on, so that its results can be set beside
+# the paper's and beside the replication's, which corrects the bugs. Experiments 1 and 2 (the
+# paper's). `snakemake -c2 --configfile config/as_run.yaml`. Every key is explained in
+# config/README.md; this file replaces config/config.yaml (it is not merged into it).
+
+seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
+threads: 1
+
+# The authors' computation, as close as MuJoCo comes: every reference behaviour and every
+# reference bug on (config/README.md, "reference").
+reference:
+  physics: [hinge_plate, self_collision, velocity_servo, spawn_clearance, joined_links_overlap,
+    module_geometry, la_plate]
+  bugs: [copy_parent_1, one_activation_step, discarded_severe_weights, bias_is_last_input,
+    la_target_metres, spawn_ignores_terrain]
+
+evolution:
+  # The paper's mu 100, lambda 50 and 300 generations scaled by the measured cost of an
+  # evaluation on 2 cores (docs/results.md § The study; the cost of a run in
+  # docs/results/evidence.md).
+  population_size: 30
+  offspring_size: 15
+  generations: 50
+  initial_mutations: 10
+  random_streams: independent
+
+simulation:
+  seconds: 30.0
+  timestep_s: 0.005
+  control_hz: 8.0
+  sample_hz: 5.0
+  target_angle_deg: 60.0
+  steering: true
+  fitness_cap: 50.0
+
+terrains:
+  plain:
+    kind: plain
+  rough:
+    kind: reference # the reference study's hills mesh, as its Experiment 2 ran on it
+
+conditions:
+  plain_nola:
+    terrain: plain
+    modules: [brick, hinge]
+  plain_la:
+    terrain: plain
+    modules: [brick, hinge, linear_actuator]
+  rough_nola:
+    terrain: rough
+    modules: [brick, hinge]
+
+experiments:
+  exp1_linear_actuator:
+    title: "Experiment 1: LA vs. No LA (plain)"
+    conditions: [plain_la, plain_nola]
+    headline: rank_sum
+    paper: exp1
+  exp2_environment:
+    title: "Experiment 2: Plain vs. Rough (no LA)"
+    conditions: [plain_nola, rough_nola]
+    headline: rank_sum
+    paper: exp2
+
+analysis:
+  alpha: 0.05
+  best_per_condition: 10

@@ -1,0 +1,127 @@
+"""A fingerprint of the simulated model with every reference switch off, to compare with what
+evomorph computed before the switches existed (commit 41acd96).
+
+`fingerprint()` compiles a fixed set of bodies on three terrains and runs a tiny evolution
+of two conditions, and returns the SHA-256 of every MJCF text and of every record file,
+with each record's values. `tests/data/earlier_model.json` is its output at 41acd96,
+written by running this file there:
+
+    git worktree add ../base 41acd96
+    PYTHONPATH=../base/src python tests/earlier_model.py > tests/data/earlier_model.json
+
+At 41acd96 there is no ``evomorph.reference``, and its model is the one every switch off
+gives today; the test (tests/test_reference_switches.py) runs the same function here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from evomorph.body.grid import place
+from evomorph.body.tree import parse_body
+from evomorph.cli import main
+from evomorph.sim.mjcf import mjcf_xml
+from evomorph.sim.random_bodies import random_body
+from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
+
+try:  # today's code: the switches, all off
+    from evomorph.body.modules import catalogue_for
+    from evomorph.reference import NONE
+
+    CATALOGUE = catalogue_for(NONE.physics)
+    MJCF_OPTIONS: dict[str, Any] = {"reference": NONE}
+    CONFIG_REFERENCE: dict[str, Any] = {"reference": {"physics": [], "bugs": []}}
+except ImportError:  # 41acd96: no switches
+    from evomorph.body.modules import DEFAULT_CATALOGUE as CATALOGUE
+
+    MJCF_OPTIONS = {}
+    CONFIG_REFERENCE = {}
+
+#: Bodies drawn at 41acd96 by `random_body` (seeds 0–11, 4–10 modules); stored in the golden
+#: file, so that today's different overlap rule cannot change which bodies are drawn.
+BODY_SEEDS = range(12)
+
+
+def draw_bodies() -> list[dict[str, Any]]:
+    """The bodies of `BODY_SEEDS`, as body JSON (run at 41acd96 to make the golden file)."""
+    return [
+        random_body(np.random.default_rng(seed), modules=4 + seed % 7).to_dict()
+        for seed in BODY_SEEDS
+    ]
+
+
+def _sha(text: str | bytes) -> str:
+    data = text.encode() if isinstance(text, str) else text
+    return hashlib.sha256(data).hexdigest()
+
+
+def mjcf_digests(bodies: list[dict[str, Any]]) -> dict[str, list[str]]:
+    """SHA-256 of the MJCF text of each body on plain, the reference hills and a rough field."""
+    terrains = {
+        "plain": plain_terrain(),
+        "reference": reference_terrain(),
+        "rough": rough_terrain(size_m=4.0, seed=3),
+    }
+    return {
+        name: [
+            _sha(mjcf_xml(place(parse_body(b)), t, CATALOGUE, **MJCF_OPTIONS)[0]) for b in bodies
+        ]
+        for name, t in terrains.items()
+    }
+
+
+def tiny_runs(work: Path) -> dict[str, Any]:
+    """A two-generation run of a plain+LA and a rough condition: each record file's SHA-256
+    and its rows."""
+    config = {
+        "seeds": [1],
+        "threads": 1,
+        **CONFIG_REFERENCE,
+        "evolution": {
+            "population_size": 6,
+            "offspring_size": 3,
+            "generations": 2,
+            "initial_mutations": 10,
+        },
+        "simulation": {"seconds": 2.0},
+        "terrains": {"flat": {"kind": "plain"}, "hills": {"kind": "reference"}},
+        "conditions": {
+            "plain_la": {"terrain": "flat", "modules": ["brick", "hinge", "linear_actuator"]},
+            "rough": {"terrain": "hills"},
+        },
+        "experiments": {"e": {"conditions": ["plain_la", "rough"]}},
+    }
+    path = work / "config.json"
+    path.write_text(json.dumps(config))
+    out: dict[str, Any] = {}
+    for condition in config["conditions"]:
+        run = work / condition
+        args = ["evolve", "--config", str(path), "--condition", condition, "--seed", "1"]
+        if main([*args, "--out", str(run)]) != 0:
+            raise RuntimeError(f"the tiny run of {condition} failed")
+        for name in ("history.parquet", "evaluations.parquet"):
+            table = pq.read_table(run / name).to_pylist()
+            out[f"{condition}/{name}"] = {
+                "sha256": _sha((run / name).read_bytes()),
+                "rows": json.loads(json.dumps(table, default=str)),
+            }
+    return out
+
+
+def fingerprint(bodies: list[dict[str, Any]]) -> dict[str, Any]:
+    """The MJCF digests of ``bodies`` and the tiny runs' records."""
+    with tempfile.TemporaryDirectory() as tmp:
+        return {"bodies": bodies, "mjcf": mjcf_digests(bodies), "records": tiny_runs(Path(tmp))}
+
+
+if __name__ == "__main__":
+    json.dump(fingerprint(draw_bodies()), sys.stdout, indent=1, sort_keys=True)
+    sys.stdout.write("\n")

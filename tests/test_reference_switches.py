@@ -1,0 +1,43 @@
+"""Every reference switch off is evomorph's earlier model, byte for byte: the MJCF of twelve
+bodies on three terrains and the records of a tiny study of two conditions are those that
+commit 41acd96 wrote (tests/data/earlier_model.json, made by tests/earlier_model.py there)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from earlier_model import fingerprint
+
+GOLDEN = json.loads((Path(__file__).parent / "data" / "earlier_model.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def now() -> dict:
+    return fingerprint(GOLDEN["bodies"])
+
+
+def test_every_switch_off_compiles_the_earlier_mjcf(now: dict) -> None:
+    assert now["mjcf"] == GOLDEN["mjcf"]
+
+
+def _same(a: object, b: object) -> bool:
+    """Equal, floats to 1e-12 relative: the records are byte-identical on the CPU that wrote
+    the golden file (the sha256 check), and another CPU's libraries may round differently."""
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or math.isclose(a, b, rel_tol=1e-12) or (math.isnan(a) and math.isnan(b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return a == b
+
+
+@pytest.mark.parametrize("name", sorted(GOLDEN["records"]))
+def test_every_switch_off_evolves_the_earlier_records(now: dict, name: str) -> None:
+    golden, mine = GOLDEN["records"][name], now["records"][name]
+    assert _same(mine["rows"], golden["rows"])
+    if mine["sha256"] != golden["sha256"]:  # same values; only the last bits of floats differ
+        pytest.skip(f"{name}: the values agree to 1e-12; the bytes differ on this CPU")
