@@ -232,6 +232,22 @@ def test_a_runs_settings_give_the_same_run_as_the_study() -> None:
         ("{not json", "malformed JSON"),
         ('{"evolution": {}}', "the keys evolution, simulation, condition, terrain"),
         (
+            '{"evolution": {}, "simulation": {}, "condition": {"terrain": "t"}, '
+            '"terrain": {"kind": "plain"}, "evolutoin": {}}',
+            r"^unknown key\(s\) \['evolutoin'\]; a run's settings are a JSON object with the "
+            "keys evolution, simulation, condition, terrain$",
+        ),
+        (
+            '{"evolution": {}, "simulation": {}, "condition": {"terrain": "t"}}',
+            r"^missing key\(s\) \['terrain'\]; a run's settings",
+        ),
+        (
+            '{"evolution": {"generatons": 3}, "simulation": {}, "condition": {"terrain": "t"},'
+            ' "terrain": {"kind": "plain"}}',
+            r"^config key evolution: unknown key \('generatons' was unexpected\); allowed: "
+            "population_size, offspring_size, generations, initial_mutations, ",
+        ),
+        (
             '{"evolution": {"generations": -1}, "simulation": {}, "condition": {"terrain": "t"},'
             ' "terrain": {"kind": "plain"}}',
             "config key evolution.generations",

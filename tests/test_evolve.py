@@ -141,6 +141,12 @@ def test_a_runs_settings_give_the_run_of_its_study_file(reference, tmp_path, cap
     assert main([*args[:2], "{}", *args[3:], "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err
     assert "evomorph evolve: error: --settings:" in err and "the keys evolution" in err
+    extra = json.dumps({**json.loads(settings), "seeds": [1]})
+    assert main([*args[:2], extra, *args[3:], "--out", str(tmp_path / "bad")]) == 2
+    assert capsys.readouterr().err == (
+        "evomorph evolve: error: --settings: unknown key(s) ['seeds']; a run's settings are a "
+        "JSON object with the keys evolution, simulation, condition, terrain\n"
+    )
     # one of --config and --settings, not both
     assert main([*args, "--config", str(config), "--out", str(tmp_path / "both")]) == 2
     assert "not allowed with argument" in capsys.readouterr().err
@@ -226,8 +232,15 @@ elif point == "state":
 elif point == "torn_state":
     atomic_output = state.atomic_output
     state.atomic_output = torn_state
-elif point == "outputs":
-    before(loop, "write_text_atomic")
+elif point == "outputs":  # os.replace is what evomorph.files calls to place each output
+    replace = os.replace
+
+    def placing(src, dst, *args, **kwargs):
+        if os.path.basename(dst) == "final_population.json" and now():
+            die()
+        return replace(src, dst, *args, **kwargs)
+
+    os.replace = placing
 else:
     raise SystemExit(f"unknown kill point {point}")
 sys.exit(main(sys.argv[3:]))
@@ -251,7 +264,7 @@ def uninterrupted(tmp_path_factory) -> tuple[Path, dict[str, bytes]]:
         ("torn_journal", 6, "half-way through a journal's rows", 1),
         ("state", 4, "after generation 2's journals, before its state", 1),
         ("torn_state", 4, "half-way through writing the state", 1),
-        ("outputs", 1, "after the Parquet files, before final_population.json", 4),
+        ("outputs", 1, "after the Parquet files are placed, before final_population.json", 4),
     ],
 )
 def test_sigkill_then_resume_is_bit_identical(uninterrupted, tmp_path, point, count, what, saved):
@@ -272,7 +285,10 @@ def test_sigkill_then_resume_is_bit_identical(uninterrupted, tmp_path, point, co
     state = out / "state" / "state.json"
     assert json.loads(state.read_text())["generation"] == saved
     leftovers = [p.name for p in out.rglob(".*") if p.name != ".evolve.lock"]
-    assert bool(leftovers) == (point == "torn_state"), leftovers  # a temporary state file
+    # a temporary state file, or the folder of the final outputs not yet placed
+    assert bool(leftovers) == (point in ("torn_state", "outputs")), leftovers
+    if point == "outputs":  # an incomplete set: the next start must see it is not finished
+        assert {p.name for p in out.glob("*.parquet")} == {"history.parquet", "evaluations.parquet"}
     history = out / "state" / "history.jsonl"
     torn = not history.read_bytes().endswith(b"\n")
     assert torn == (point == "torn_journal")

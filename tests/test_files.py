@@ -19,6 +19,8 @@ from evomorph.files import (
     exclusive_lock,
     read_json,
     remove_temporaries,
+    remove_temporary_sets,
+    write_all_or_none,
     write_text_atomic,
 )
 
@@ -113,6 +115,66 @@ def test_temporaries_of_a_killed_writer_are_removed_and_nothing_else(tmp_path) -
         path.write_text("x")
     assert sorted(remove_temporaries(out)) == sorted(left)
     assert all(p.exists() for p in others) and not any(p.exists() for p in left)
+
+
+def _writers(names: list[str], fail: str | None = None):
+    def writer(name: str):
+        def write(path: Path) -> None:
+            if name == fail:
+                path.write_bytes(b"half")
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+            path.write_text(f"new {name}")
+
+        return write
+
+    return {name: writer(name) for name in names}
+
+
+def test_a_set_of_files_replaces_the_earlier_set_whole(tmp_path) -> None:
+    (tmp_path / "a.parquet").write_text("old a")
+    (tmp_path / "notes.txt").write_text("mine")
+    write_all_or_none(tmp_path, _writers(["a.parquet", "b.json"]))
+    assert (tmp_path / "a.parquet").read_text() == "new a.parquet"
+    assert (tmp_path / "b.json").read_text() == "new b.json"
+    assert (tmp_path / "b.json").stat().st_mode & 0o777 == 0o644
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.parquet", "b.json", "notes.txt"]
+
+
+@pytest.mark.parametrize("fail", ["a.parquet", "c.json"])
+def test_a_failed_set_leaves_none_of_its_files(tmp_path, fail) -> None:
+    """A write that fails, first or last: none of the set, new or old, and no temporary."""
+    for name in ("a.parquet", "b.json"):
+        (tmp_path / name).write_text("old")
+    with pytest.raises(WriteError) as err:
+        write_all_or_none(tmp_path, _writers(["a.parquet", "b.json", "c.json"], fail=fail))
+    assert str(err.value) == f"{tmp_path / fail}: cannot write: No space left on device"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_rename_removes_the_files_already_placed(tmp_path, monkeypatch) -> None:
+    real = os.replace
+
+    def replace(src, dst):
+        if Path(dst).name == "b.json":
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(src, dst)
+
+    monkeypatch.setattr(files_module.os, "replace", replace)
+    with pytest.raises(WriteError, match="b.json: cannot write"):
+        write_all_or_none(tmp_path, _writers(["a.parquet", "b.json"]))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_temporary_sets_of_a_killed_writer_are_removed_and_nothing_else(tmp_path) -> None:
+    left = [tmp_path / ".outputs.ab_12cd3", tmp_path / ".outputs.zzzzzzzz"]
+    others = [tmp_path / ".outputs.toolongname", tmp_path / "outputs.abcdefgh"]
+    for folder in left + others:
+        folder.mkdir()
+        (folder / "best.json").write_text("x")
+    (tmp_path / ".outputs.abcdefgh").write_text("a file, not a set")
+    assert sorted(remove_temporary_sets(tmp_path)) == sorted(left)
+    assert all(p.exists() for p in others) and not any(p.exists() for p in left)
+    assert (tmp_path / ".outputs.abcdefgh").is_file()
 
 
 def test_the_lock_refuses_a_second_holder_naming_the_first(tmp_path) -> None:

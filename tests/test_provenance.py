@@ -113,13 +113,13 @@ def test_a_run_records_its_software_and_resumes_under_other_software(
     final = _final(run)
     assert final["software"] == patched and final["software_history"] == [here, patched]
     assert "software" not in json.dumps(final["evolution"])
-    # Finishing again under that software adds nothing; under the first again, nothing either.
+    # Running the finished run again, under that software or the first, changes nothing: the
+    # outputs name the software that wrote them.
+    written = (run / "final_population.json").read_bytes()
     evolve(settings, size_fitness, run, identity={"condition": "c"})
-    assert _final(run)["software_history"] == [here, patched]
     monkeypatch.setattr("evomorph.evolution.loop.software", lambda: dict(here))
-    evolve(settings, size_fitness, run, identity={"condition": "c"})
-    final = _final(run)
-    assert final["software"] == here and final["software_history"] == [here, patched]
+    assert evolve(settings, size_fitness, run, identity={"condition": "c"}).resumed_from == 2
+    assert (run / "final_population.json").read_bytes() == written
 
 
 def test_an_uninterrupted_run_records_one_software(tmp_path, size_fitness) -> None:

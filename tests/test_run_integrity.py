@@ -6,12 +6,16 @@ line that names the file, with nothing already computed lost."""
 
 from __future__ import annotations
 
+import builtins
 import contextlib
 import errno
+import io
 import json
+import logging
 import os
 import re
 import resource
+import shutil
 import signal
 import subprocess
 import sys
@@ -19,7 +23,7 @@ import time
 from pathlib import Path
 
 import pytest
-from test_evolve import evolve_cli, outputs, write_config
+from test_evolve import OUTPUTS, evolve_cli, outputs, write_config
 
 import evomorph.evolution.records as records_module
 import evomorph.files as files_module
@@ -302,6 +306,44 @@ def test_killing_the_main_process_kills_its_workers(tmp_path) -> None:
         proc.wait(timeout=10)
 
 
+@pytest.mark.parametrize(("target", "threads"), [("the main process", 1), ("its group", 2)])
+def test_sigterm_ends_with_143_and_one_line_then_the_run_resumes(tmp_path, target, threads):
+    """SIGTERM (``kill``; SLURM at the end of a job's time signals every process of the job)
+    ends the run as Ctrl-C does: status 143 (as a shell reports a process the signal
+    killed), one line saying how to go on, no traceback from the main process or a worker."""
+    config = write_config(tmp_path, generations=30)
+    assert evolve_cli(config, tmp_path / "solo") == 0
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        cmd(config, out, "--threads", str(threads)),
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    state = out / "state" / "state.json"
+    try:
+        deadline = time.monotonic() + 60
+        while not (state.is_file() and json.loads(state.read_text())["generation"] >= 1):
+            assert proc.poll() is None and time.monotonic() < deadline
+            time.sleep(0.01)
+        if target == "its group":
+            os.killpg(proc.pid, signal.SIGTERM)
+        else:
+            proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=10)
+    assert proc.returncode == 143, err
+    assert err.splitlines()[-1] == "evomorph evolve: terminated; resume with the same command"
+    assert "Traceback" not in err
+    assert not (out / "best.json").exists(), "the run ended before the signal"
+    resumed = subprocess.run(cmd(config, out), capture_output=True, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    assert outputs(out) == outputs(tmp_path / "solo")
+
+
 def _state_of(pid: int) -> str:
     try:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
@@ -344,25 +386,135 @@ def test_a_full_disk_is_one_line_and_the_run_resumes_from_what_was_kept(
     assert outputs(out) == outputs(tmp_path / "solo")
 
 
-def test_a_read_only_folder_is_one_line_naming_the_file(tmp_path, capsys, monkeypatch) -> None:
-    """Root ignores permission bits, so the read-only file system is simulated where evomorph
-    asks for its temporary file."""
+def _temporaries(run: Path) -> list[str]:
+    return [p.name for p in run.rglob(".*") if p.name != ".evolve.lock"]
+
+
+@pytest.mark.parametrize("where", ["write", "rename"])
+def test_a_full_disk_while_the_final_outputs_are_written_leaves_none_of_them(
+    tmp_path, capsys, monkeypatch, where
+) -> None:
+    """The disk fills while final_population.json is written (the Parquet files are complete)
+    or put in place (the Parquet files are placed): none of the four outputs is left, so the
+    run does not look finished, and the next start writes them all."""
+    config = write_config(tmp_path, generations=2)
+    assert evolve_cli(config, tmp_path / "solo") == 0
+    out = tmp_path / "run"
+    full = OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+    real_replace, real_fsync = os.replace, os.fsync
+
+    def replace(src, dst, *args, **kwargs):
+        if Path(dst) == out / "final_population.json":
+            raise full
+        return real_replace(src, dst, *args, **kwargs)
+
+    def fsync(fd):  # the sync of final_population.json's data, wherever it is written
+        if "final_population" in Path(f"/proc/self/fd/{fd}").readlink().name:
+            raise full
+        return real_fsync(fd)
+
+    if where == "rename":
+        monkeypatch.setattr(files_module.os, "replace", replace)
+    else:
+        if not Path("/proc/self/fd").is_dir():
+            pytest.skip("needs /proc/self/fd to tell the file of an fsync")
+        monkeypatch.setattr(files_module.os, "fsync", fsync)
+    capsys.readouterr()
+    assert evolve_cli(config, out) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines()[-1] == (
+        f"evomorph evolve: error: {out / 'final_population.json'}: cannot write: "
+        "No space left on device"
+    )
+    assert "Traceback" not in err
+    assert [name for name in OUTPUTS if (out / name).exists()] == []
+    assert _temporaries(out) == []
+    assert json.loads((out / "state" / "state.json").read_text())["generation"] == 2
+    monkeypatch.undo()
+    assert evolve_cli(config, out) == 0
+    assert outputs(out) == outputs(tmp_path / "solo")
+
+
+def test_outputs_of_an_earlier_run_are_removed_when_the_folder_runs_again(tmp_path, whole):
+    """After ``state/`` is deleted (the way to restart a run), the earlier run's outputs go
+    before the new run computes, so that a killed new run never leaves a set of four that
+    looks finished but is not its own."""
+    out = tmp_path / "run"
+    evolve(SETTINGS, Fitness(), out)
+    shutil.rmtree(out / "state")
+    crashed(out)
+    assert [name for name in OUTPUTS if (out / name).exists()] == []
+    evolve(SETTINGS, Fitness(), out)
+    assert outputs(out) == outputs(whole)
+
+
+def read_only(monkeypatch, root: Path) -> None:
+    """Every write under ``root`` fails with EROFS, as on a read-only file system (root
+    ignores permission bits, so a chmod would not do): creating, opening for writing,
+    renaming, removing, truncating and chmod-ing a file or a folder."""
+    refused = OSError(errno.EROFS, os.strerror(errno.EROFS))
+
+    def inside(path) -> bool:
+        return isinstance(path, str | bytes | os.PathLike) and (
+            Path(os.fsdecode(path)).absolute().is_relative_to(root)
+        )
+
+    def guard(func, *, paths: int = 1, write=lambda *args, **kwargs: True):
+        def guarded(*args, **kwargs):
+            if write(*args, **kwargs) and any(inside(p) for p in args[:paths]):
+                raise refused
+            return func(*args, **kwargs)
+
+        return guarded
+
+    writes = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_TRUNC | os.O_APPEND
+
+    def open_writes(path, flags, *args, **kwargs) -> bool:
+        return bool(flags & writes)
+
+    def io_writes(file, mode="r", *args, **kwargs) -> bool:
+        return any(c in mode for c in "wax+")
+
+    monkeypatch.setattr(os, "open", guard(os.open, write=open_writes))
+    for name in ("mkdir", "rmdir", "unlink", "remove", "truncate", "chmod"):
+        monkeypatch.setattr(os, name, guard(getattr(os, name)))
+    for name in ("replace", "rename"):
+        monkeypatch.setattr(os, name, guard(getattr(os, name), paths=2))
+    opener = guard(io.open, write=io_writes)
+    monkeypatch.setattr(io, "open", opener)
+    monkeypatch.setattr(builtins, "open", opener)
+
+
+def test_a_finished_run_in_a_read_only_folder_runs_again_as_a_no_op(tmp_path, caplog):
     config = write_config(tmp_path, generations=1)
     out = tmp_path / "run"
     assert evolve_cli(config, out) == 0
     finished = snapshot(out)
-
-    def mkstemp(*args, **kwargs):
-        raise OSError(errno.EROFS, os.strerror(errno.EROFS))
-
-    monkeypatch.setattr(files_module.tempfile, "mkstemp", mkstemp)
-    capsys.readouterr()
-    assert evolve_cli(config, out) == 2  # re-running the finished run rewrites its outputs
-    err = capsys.readouterr().err
-    assert err.splitlines()[-1] == (
-        f"evomorph evolve: error: {out / 'history.parquet'}: cannot write: Read-only file system"
-    )
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        read_only(monkeypatch, tmp_path)
+        with pytest.raises(OSError, match="Read-only"):  # the simulation works
+            (out / "probe").write_bytes(b"")
+        with caplog.at_level(logging.INFO, logger="evomorph.evolve"):
+            assert evolve_cli(config, out) == 0
+    assert f"{out}: finished (generation 1); nothing to do" in caplog.text
     assert snapshot(out) == finished
+
+
+def test_an_unfinished_run_in_a_read_only_folder_is_one_line_naming_the_file(tmp_path, capsys):
+    config = write_config(tmp_path, generations=1)
+    out = tmp_path / "run"
+    assert evolve_cli(config, out) == 0
+    (out / "best.json").unlink()  # not finished: the outputs must be written again
+    before = snapshot(out)
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        read_only(monkeypatch, tmp_path)
+        capsys.readouterr()
+        assert evolve_cli(config, out) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines() == [
+        f"evomorph evolve: error: {out / '.evolve.lock'}: cannot write: Read-only file system"
+    ]
+    assert snapshot(out) == before
 
 
 def test_a_file_size_limit_in_a_real_process_is_one_line_then_resume_is_identical(tmp_path):

@@ -108,6 +108,10 @@ def validate_config(data: Any) -> dict[str, Any]:
         error = errors[0]
         if error.validator == "additionalProperties":
             message = error.message.replace("Additional properties are not allowed", "unknown key")
+            where = error.schema if isinstance(error.schema, Mapping) else {}
+            allowed = where.get("properties")
+            if allowed and "patternProperties" not in where:
+                message += f"; allowed: {', '.join(allowed)}"
         elif error.validator == "unevaluatedProperties":
             message = error.message.replace("Unevaluated properties are not allowed", "unknown key")
             kind = error.instance.get("kind") if isinstance(error.instance, dict) else None
@@ -420,8 +424,18 @@ def study_of_run(settings: Any, condition: str, seed: int) -> StudyConfig:
     if seed < 0:
         raise InputError(f"the run seed must be >= 0, got {seed}")
     keys = ("evolution", "simulation", "condition", "terrain")
-    if not isinstance(settings, Mapping) or set(settings) != set(keys):
-        raise InputError(f"a run's settings are a JSON object with the keys {', '.join(keys)}")
+    what = f"a run's settings are a JSON object with the keys {', '.join(keys)}"
+    if not isinstance(settings, Mapping):
+        raise InputError(what)
+    unknown = [k for k in settings if k not in keys]
+    missing = [k for k in keys if k not in settings]
+    if unknown or missing:
+        wrong = [
+            f"{kind} key(s) {names}"
+            for kind, names in (("unknown", unknown), ("missing", missing))
+            if names
+        ]
+        raise InputError(f"{', '.join(wrong)}; {what}")
     entry = settings["condition"]
     terrain = entry.get("terrain") if isinstance(entry, Mapping) else None
     if not isinstance(terrain, str):

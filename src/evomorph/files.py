@@ -1,20 +1,22 @@
 """Files: atomic output (everything evomorph writes goes to a temporary file in the target's
 folder first and is renamed onto the target only when complete, so that an interrupted job
 never leaves a truncated output that looks finished; a write that fails, e.g. on a full disk,
-is a `WriteError` naming the path), strict JSON and YAML input whose errors name the file
-(UTF-8 only; duplicate keys and non-finite numbers rejected), standard JSON output, and an
-exclusive lock on a folder."""
+is a `WriteError` naming the path), a set of files written all or none, strict JSON and YAML
+input whose errors name the file (UTF-8 only; duplicate keys and non-finite numbers
+rejected), standard JSON output, and an exclusive lock on a folder."""
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import glob
 import json
 import math
 import os
 import re
+import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
@@ -229,23 +231,100 @@ def atomic_path(path: str | Path, *, make_parents: bool = False) -> Iterator[Pat
         raise
 
 
-def remove_temporaries(path: str | Path) -> list[Path]:
-    """Remove the temporaries that `atomic_path` left beside ``path`` when its process was
-    killed (only while nothing else writes ``path``); the files removed."""
-    out = Path(path)
-    prefix, suffix = _temporary_name(out)
+def remove_file(path: str | Path) -> bool:
+    """Remove the file ``path`` if there is one; whether there was. `WriteError` naming it if
+    it cannot be removed."""
+    try:
+        Path(path).unlink()
+    except FileNotFoundError:
+        return False
+    except OSError as exc:
+        raise write_error(path, exc) from None
+    return True
+
+
+def _remove_leftovers(folder: Path, prefix: str, suffix: str, *, folders: bool) -> list[Path]:
+    """Remove the files (or ``folders``) in ``folder`` named PREFIX + 8 characters of a
+    `tempfile` name + SUFFIX; those removed."""
     pattern = re.compile(re.escape(prefix) + "[a-z0-9_]{8}" + re.escape(suffix))
     removed = []
-    for candidate in out.parent.glob(f"{glob.escape(prefix)}*{glob.escape(suffix)}"):
-        if pattern.fullmatch(candidate.name) and candidate.is_file():
+    for candidate in folder.glob(f"{glob.escape(prefix)}*{glob.escape(suffix)}"):
+        if not pattern.fullmatch(candidate.name):
+            continue
+        if folders and candidate.is_dir():
             try:
-                candidate.unlink()
+                shutil.rmtree(candidate)
             except FileNotFoundError:
                 continue
             except OSError as exc:
                 raise write_error(candidate, exc) from None
             removed.append(candidate)
+        elif not folders and candidate.is_file() and remove_file(candidate):
+            removed.append(candidate)
     return removed
+
+
+def remove_temporaries(path: str | Path) -> list[Path]:
+    """Remove the temporaries that `atomic_path` left beside ``path`` when its process was
+    killed (only while nothing else writes ``path``); the files removed."""
+    out = Path(path)
+    return _remove_leftovers(out.parent, *_temporary_name(out), folders=False)
+
+
+#: The prefix of the temporary folder in which `write_all_or_none` writes a set of files.
+_SET_PREFIX = ".outputs."
+
+
+def write_all_or_none(folder: str | Path, writers: Mapping[str, Callable[[Path], object]]) -> None:
+    """Write the files ``folder``/NAME, each by ``writers[NAME](path)``, so that after a failure
+    none of them is in ``folder``, and after a kill either all of them or only some are, never
+    a mix with an earlier set. `WriteError` naming the file whose write failed.
+
+    The earlier set is removed first (this also frees its space). Each file is written and
+    synced in a temporary folder in ``folder`` (`remove_temporary_sets`), and only when all
+    are complete is each renamed into place, in the order of ``writers``; a failed rename
+    removes those already placed. So a reader that finds every name present finds one whole
+    set; a kill between two renames leaves an incomplete set, which a reader can detect."""
+    out = Path(folder)
+    targets = {name: out / name for name in writers}
+    for target in targets.values():
+        remove_file(target)
+    try:
+        staging = Path(tempfile.mkdtemp(dir=out, prefix=_SET_PREFIX))
+    except OSError as exc:
+        raise write_error(out, exc) from None
+    placed: list[Path] = []
+    try:
+        for name, write in writers.items():
+            tmp = staging / name
+            try:
+                write(tmp)
+                with tmp.open("rb+") as handle:
+                    os.fsync(handle.fileno())
+                os.chmod(tmp, 0o644)
+            except OSError as exc:
+                if exc.filename not in (None, str(tmp)):
+                    raise  # about some other file the writer read
+                raise write_error(targets[name], exc) from None
+        for name, target in targets.items():
+            try:
+                os.replace(staging / name, target)
+            except OSError as exc:
+                raise write_error(target, exc) from None
+            placed.append(target)
+    except BaseException:
+        for target in placed:
+            with contextlib.suppress(OSError):  # the error being raised says what went wrong
+                target.unlink()
+        raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def remove_temporary_sets(folder: str | Path) -> list[Path]:
+    """Remove the temporary folders that `write_all_or_none` left in ``folder`` when its
+    process was killed (only while nothing else writes there); the folders removed."""
+    return _remove_leftovers(Path(folder), _SET_PREFIX, "", folders=True)
 
 
 @contextmanager

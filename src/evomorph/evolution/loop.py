@@ -13,15 +13,22 @@ Two random streams, both derived from the condition and the seed (or the seed al
 global `random` module, swapped in by `neat_random`), one for selection.
 
 Files in the run directory: ``state/state.json`` (atomic, after every generation),
-``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end
-``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``.
+``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end the final
+outputs ``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``,
+written all or none (`evomorph.files.write_all_or_none`).
 ``final_population.json`` and the state record the software
 (`evomorph.evolution.provenance.software`) of the process that wrote them and of every process
 that worked on the run, in order (``software_history``); it is not part of the run's identity.
-A run holds an exclusive lock on ``.evolve.lock`` in the run directory from start to end, so a
-second process on the same directory fails at once; it removes the temporaries of atomic
-writes that a killed run left behind, and checks the state file and the journals (their
-recorded SHA-256) before it computes anything.
+
+A run is finished when its state file holds the last generation and all four final outputs
+are present. Running a finished run again changes nothing and takes no lock, so it works in
+a read-only folder: the state file and the journals are checked (read only), and the result
+comes from the state file. Any other run holds an exclusive lock on ``.evolve.lock`` in the
+run directory from start to end, so a second process on the same directory fails at once; it
+removes the temporaries of atomic writes that a killed run left behind, checks the state file
+and the journals (their recorded SHA-256) before it computes anything, and removes final
+outputs that do not belong to the state (a run that will compute more generations has none),
+so that a set of four is always one finish's set.
 """
 
 from __future__ import annotations
@@ -48,7 +55,13 @@ from evomorph.evolution.records import EVALUATIONS_SCHEMA, HISTORY_SCHEMA, Journ
 from evomorph.evolution.selection import select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
 from evomorph.evolution.state import load_state, new_state_header, restart_hint, write_state
-from evomorph.files import exclusive_lock, remove_temporaries, write_text_atomic
+from evomorph.files import (
+    exclusive_lock,
+    remove_file,
+    remove_temporaries,
+    remove_temporary_sets,
+    write_all_or_none,
+)
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
@@ -56,7 +69,7 @@ from evomorph.robot import BEST_RULE, Robot, fittest
 
 log = logging.getLogger("evomorph.evolve")
 
-#: The outputs a finished run writes into its directory.
+#: The final outputs a finished run writes into its directory, in the order they are placed.
 _OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
 
 
@@ -365,21 +378,28 @@ class _Run:
                 )
 
     def resume(self) -> int | None:
-        """Restore from the state file if there is one, after checking it and the journals;
-        the generation it holds (−1: started, none finished), or None (no state file)."""
+        """Restore from the state file if there is one, after checking it and the journals
+        (cut back to their recorded lengths); the generation it holds (−1: started, none
+        finished), or None (no state file)."""
         if not self.state_path.exists():
             self._refuse_journals_without_state()
             self.history.start()
             self.evaluations.start()
             return None
+        generation = self._restore()
+        self.history.truncate()
+        self.evaluations.truncate()
+        return generation
+
+    def _restore(self) -> int:
+        """Restore from the existing state file after checking it and the journals, writing
+        nothing; the generation it holds (−1: started, none finished)."""
         state = load_state(self.state_path, self.identity)
         journals = state["journals"]
         if not isinstance(journals, dict):
             raise InputError(f"{self.state_path}: the state file is corrupt; {self.recovery}")
         self.history.verify(journals.get("history"))
         self.evaluations.verify(journals.get("evaluations"))
-        self.history.truncate()
-        self.evaluations.truncate()
         self._restore_software(state.get("software"))
         if state["generation"] == -1:
             return -1
@@ -416,12 +436,45 @@ class _Run:
 
     # -- outputs --------------------------------------------------------------------------
 
-    def finish(self) -> None:
+    def _outputs_complete(self) -> bool:
+        return all((self.out_dir / name).is_file() for name in _OUTPUTS)
+
+    def _remove_outputs(self) -> None:
+        """Remove final outputs of an earlier run of this directory (this one is not finished,
+        so they are not its own)."""
+        for name in _OUTPUTS:
+            if remove_file(self.out_dir / name):
+                log.info("removed %s (an output of an earlier run)", self.out_dir / name)
+
+    def finished(self) -> EvolutionResult | None:
+        """The result of this run if it has finished (`evolve`), found without writing
+        anything; None if it has not, or if its state file or journals fail a check (the
+        locked run reports that)."""
+        if not self.state_path.is_file() or not self._outputs_complete():
+            return None
+        try:
+            generation = self._restore()
+        except InputError:
+            return None
+        if generation != self.settings.generations:
+            return None
+        log.info("%s: finished (generation %d); nothing to do", self.out_dir, generation)
+        return self._result(resumed=generation, stats=[])
+
+    def _result(self, *, resumed: int | None, stats: list[GenerationStats]) -> EvolutionResult:
         assert self.best_ever is not None
-        write_parquet(self.history.rows(), HISTORY_SCHEMA, self.out_dir / "history.parquet")
-        write_parquet(
-            self.evaluations.rows(), EVALUATIONS_SCHEMA, self.out_dir / "evaluations.parquet"
+        return EvolutionResult(
+            out_dir=self.out_dir,
+            best=self.run_best(),
+            best_ever=self.best_ever,
+            population=list(self.population),
+            resumed_from=resumed,
+            generations=stats,
         )
+
+    def finish(self) -> None:
+        """Write the final outputs, all or none."""
+        assert self.best_ever is not None
         final = {
             "generation": self.generation,
             **self.identity,
@@ -433,12 +486,19 @@ class _Run:
         final["best_rule"] = BEST_RULE
         final["best"] = best.to_dict(exact=False)
         final["best_ever"] = self.best_ever.to_dict(exact=False)
-        write_text_atomic(
-            self.out_dir / "final_population.json", json.dumps(final, indent=1) + "\n"
-        )
+        final_text = json.dumps(final, indent=1) + "\n"
         # best.json is the plain robot JSON that `evomorph simulate` reads.
-        robot = Robot(best.body, best.brain).to_dict()
-        write_text_atomic(self.out_dir / "best.json", json.dumps(robot, indent=1) + "\n")
+        robot_text = json.dumps(Robot(best.body, best.brain).to_dict(), indent=1) + "\n"
+        writers = {
+            "history.parquet": lambda p: write_parquet(self.history.rows(), HISTORY_SCHEMA, p),
+            "evaluations.parquet": lambda p: write_parquet(
+                self.evaluations.rows(), EVALUATIONS_SCHEMA, p
+            ),
+            "final_population.json": lambda p: p.write_bytes(final_text.encode("utf-8")),
+            "best.json": lambda p: p.write_bytes(robot_text.encode("utf-8")),
+        }
+        assert tuple(writers) == _OUTPUTS
+        write_all_or_none(self.out_dir, writers)
 
     def run_best(self) -> Individual:
         """The run's best individual (`evomorph.robot.BEST_RULE`): the fittest of the current
@@ -488,7 +548,15 @@ class _Run:
         for name in (*_OUTPUTS, "state/state.json"):
             for path in remove_temporaries(self.out_dir / name):
                 log.info("removed %s (a temporary file of a killed run)", path)
+        for path in remove_temporary_sets(self.out_dir):
+            log.info("removed %s (the temporary outputs of a killed run)", path)
         resumed = self.resume()
+        if resumed == self.settings.generations and self._outputs_complete():
+            # Finished by another process since `evolve` looked.
+            log.info("%s: finished (generation %d); nothing to do", self.out_dir, resumed)
+            return self._result(resumed=resumed, stats=[])
+        if self.generation < self.settings.generations:
+            self._remove_outputs()
         if resumed == -1:
             log.info("resuming %s: no generation had finished, starting at 0", self.out_dir)
             resumed = None
@@ -520,15 +588,7 @@ class _Run:
             stats.append(self._stats(generation, len(born), time.perf_counter() - t0, t_eval))
             self._log(stats[-1], started, len(stats))
         self.finish()
-        assert self.best_ever is not None
-        return EvolutionResult(
-            out_dir=self.out_dir,
-            best=self.run_best(),
-            best_ever=self.best_ever,
-            population=list(self.population),
-            resumed_from=resumed,
-            generations=stats,
-        )
+        return self._result(resumed=resumed, stats=stats)
 
 
 def evolve(
@@ -538,13 +598,17 @@ def evolve(
     *,
     identity: Mapping[str, Any] | None = None,
 ) -> EvolutionResult:
-    """Run (or resume, or finish) one evolution run into ``out_dir``.
+    """Run (or resume, or finish) one evolution run into ``out_dir``; a finished run is
+    left as it is (no lock, no write).
 
     ``evaluate`` scores a batch of (body, brain) pairs; ``identity`` is JSON-ready data
     that, with ``settings``, determines the results (condition, terrain, simulation
     settings); a state file of a run with another identity is refused.
     """
     out = Path(out_dir)
+    done = _Run(settings, evaluate, out, identity or {}).finished()
+    if done is not None:
+        return done
     try:
         (out / "state").mkdir(parents=True, exist_ok=True)
     except OSError as exc:

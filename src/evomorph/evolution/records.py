@@ -22,7 +22,7 @@ import pyarrow.parquet as pq
 
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
 from evomorph.errors import InputError
-from evomorph.files import atomic_path, write_error
+from evomorph.files import write_error
 
 _DESCRIPTOR_TYPES = {
     name: pa.int64() if name == "size" else pa.float64() for name in DESCRIPTOR_NAMES
@@ -176,19 +176,19 @@ class Journal:
 
 
 def write_parquet(rows: Sequence[Sequence[Any]], schema: pa.Schema, path: Path) -> None:
-    """Write rows (sequences in schema order) as a Parquet file, atomically and reproducibly."""
+    """Write rows (sequences in schema order) as the Parquet file ``path``, reproducibly; not
+    atomic by itself (the run's outputs are written with `evomorph.files.write_all_or_none`)."""
     columns = list(zip(*rows, strict=True)) if rows else [() for _ in schema]
     table = pa.Table.from_arrays(
         [pa.array(list(col), type=f.type) for col, f in zip(columns, schema, strict=True)],
         schema=schema,
     )
-    with atomic_path(path) as tmp:
-        pq.write_table(
-            table,
-            tmp,
-            compression="zstd",
-            compression_level=3,
-            use_dictionary=True,
-            write_statistics=True,
-            version="2.6",
-        )
+    pq.write_table(
+        table,
+        path,
+        compression="zstd",
+        compression_level=3,
+        use_dictionary=True,
+        write_statistics=True,
+        version="2.6",
+    )

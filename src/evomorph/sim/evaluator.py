@@ -413,6 +413,7 @@ def _init_worker(terrain: Terrain, settings: SimulationSettings, parent_pid: int
     global _worker_context
     _die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler (evomorph.cli)
     _worker_context = (terrain, settings)
     threadpool_limits(limits=1, user_api="blas")
 
