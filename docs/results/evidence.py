@@ -6,8 +6,9 @@ evolve_benchmarks.csv (its evolve jobs' benchmark files):
    diverge when the runs stop?).
 2. The smallest difference that 20 against 20 runs detect with 80 % power at alpha 0.05, for
    each measure, from the runs' observed spread.
-3. For the paper's experiments, the effect size |delta| that each p-value the paper reports
-   implies for 20 against 20 runs (normal approximation without ties), next to evomorph's.
+3. For the paper's experiments, the range of U and of |delta| that each p-value the paper
+   reports implies for 20 against 20 runs under R's exact rule without ties
+   (`evomorph.analysis.stats.implied_effect`), next to evomorph's.
 4. The cost of a run of each condition, from evolve_benchmarks.csv (Snakemake's benchmark
    files of the evolve jobs, one row per run), and what config/paper.yaml would cost at it.
 
@@ -25,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from evomorph.analysis.paper import MEASURE_LABELS, paper_results
-from evomorph.analysis.stats import cliffs_delta, rank_sum_test
+from evomorph.analysis.stats import cliffs_delta, implied_effect, rank_sum_test
 from evomorph.config import StudyConfig, load_study_config
 from evomorph.files import write_text_atomic
 
@@ -93,18 +94,10 @@ def detectable(runs: pd.DataFrame, a: str, b: str, shift_sd: float) -> pd.DataFr
     return pd.DataFrame(rows)
 
 
-def implied_delta(p: float, n: int) -> float:
-    """|Cliff's delta| at which R's rank-sum test of n against n values without ties, by the
-    normal approximation with continuity correction, gives the two-sided p-value ``p``:
-    |U − n²/2| − 1/2 = z·sqrt(n²(2n + 1)/12) and |delta| = 2·|U − n²/2| / n²."""
-    from scipy.stats import norm
-
-    z = norm.isf(p / 2)
-    return min(1.0, 2 * (z * np.sqrt(n * n * (2 * n + 1) / 12) + 0.5) / (n * n))
-
-
 def against_paper(runs: pd.DataFrame, a: str, b: str, key: str, n: int) -> pd.DataFrame:
-    """Per measure the paper reports: its p, the |delta| that p implies, evomorph's p and delta."""
+    """Per measure the paper reports: its p, the U and |delta| range that p implies (R's exact
+    rule, n against n runs without ties; "no": no U gives that p, the range brackets it),
+    evomorph's p and delta."""
     reported = paper_results().experiment(key).p
     rows = []
     for measure in MEASURES:
@@ -112,11 +105,15 @@ def against_paper(runs: pd.DataFrame, a: str, b: str, key: str, n: int) -> pd.Da
             continue
         x = runs.loc[runs["condition"] == a, measure].to_numpy(dtype=float)
         y = runs.loc[runs["condition"] == b, measure].to_numpy(dtype=float)
+        effect = implied_effect(reported[measure], n, n)
         rows.append(
             {
                 "measure": MEASURE_LABELS[measure],
                 "paper p": reported[measure],
-                "|δ| it implies": implied_delta(reported[measure], n),
+                "U it implies": f"{effect.u_low}–{effect.u_high}",
+                "abs δ from": effect.delta_low,
+                "abs δ to": effect.delta_high,
+                "attainable": "yes" if effect.attainable else "no",
                 "evomorph p": _p(x, y),
                 "evomorph δ": cliffs_delta(x, y),
             }
@@ -215,7 +212,8 @@ def main() -> None:
         ]
         if e.paper is not None:
             parts += [
-                "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs:\n\n",
+                "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs (R's exact ",
+                "rule without ties; attainable no: no U gives that p, the U and |δ| bracket it):\n\n",
                 _table(against_paper(runs, a, b, e.paper, n)),
             ]
     cost = costs(pd.read_csv(HERE / "evolve_benchmarks.csv"))

@@ -64,18 +64,22 @@ rule compute_stats:
         title=lambda w: experiment(w).title,
         headline=lambda w: experiment(w).headline,
         alpha=STUDY.analysis.alpha,
+        streams=STUDY.evolution.random_streams,
     shell:
         "evomorph stats --runs {input.runs:q} --conditions {params.a} {params.b}"
         " --title {params.title:q} --headline {params.headline} --alpha {params.alpha}"
+        " --random-streams {params.streams}"
         " --out-csv {output.csv:q} --out-md {output.md:q} --out-tex {output.tex:q}"
         " > {log:q} 2>&1"
 
 
 rule compare_with_paper:
     """One experiment's statistics beside the paper's reported p-values: verdicts, agreement,
-    effect sizes; empty, and saying so, for an experiment the paper did not run."""
+    effect sizes, the effect the paper's p implies and the authors' six tests; empty, and saying
+    so, for an experiment the paper did not run."""
     input:
         stats=rules.compute_stats.output.csv,
+        runs=rules.aggregate_runs.output.runs,
     output:
         csv=report(
             "results/tables/{experiment}_vs_paper.csv",
@@ -99,6 +103,6 @@ rule compare_with_paper:
         title=lambda w: experiment(w).title,
         alpha=STUDY.analysis.alpha,
     shell:
-        "evomorph compare-paper --stats {input.stats:q} {params.paper}"
+        "evomorph compare-paper --stats {input.stats:q} --runs {input.runs:q} {params.paper}"
         " --conditions {params.a} {params.b} --title {params.title:q} --alpha {params.alpha}"
         " --out-csv {output.csv:q} --out-md {output.md:q} > {log:q} 2>&1"

@@ -7,6 +7,11 @@ counts) is over the valid individuals only, those with a finite fitness (invalid
 −inf): the reference's ``experiments/EC_students/plots.R:203`` drops the individuals without a
 fitness before it averages per run and generation (line 230). The ``invalid`` column counts the
 individuals left out; a generation without a valid individual has NaN means.
+
+The runs table also holds, for the last generation, the median and the max of fitness and of
+each descriptor over the valid individuals (``median_fitness``, ``max_fitness``,
+``median_<descriptor>``, ``max_<descriptor>``): the authors' plots.R tests the run-level mean,
+median and max (``experiments/EC_students/plots.R:62,230-233``).
 """
 
 from __future__ import annotations
@@ -26,6 +31,8 @@ from evomorph.errors import InputError
 
 #: Columns a history table must have.
 HISTORY_COLUMNS: tuple[str, ...] = ("generation", "id", "fitness", *DESCRIPTOR_NAMES, *COUNT_NAMES)
+#: The run-level statistics of the last generation that the authors' plots.R tests.
+RUN_STATISTICS: tuple[str, ...] = ("mean", "median", "max")
 #: Key columns of both aggregate tables.
 RUN_KEYS: tuple[str, ...] = ("condition", "seed", "seed_index")
 
@@ -58,6 +65,30 @@ def _summaries(history: pd.DataFrame) -> pd.DataFrame:
             row[name] = float(valid[name].astype(float).mean()) if len(valid) else math.nan
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def statistic_column(measure: str, statistic: str) -> str:
+    """The runs table's column of a run-level ``statistic`` (`RUN_STATISTICS`) of ``measure``
+    (a descriptor or ``mean_fitness``): the mean is the measure's own column."""
+    if statistic not in RUN_STATISTICS:
+        raise InputError(f"unknown run statistic {statistic!r}; use one of {RUN_STATISTICS}")
+    if statistic == "mean":
+        return measure
+    return f"{statistic}_{measure.removeprefix('mean_')}"
+
+
+def _last_generation_spread(history: pd.DataFrame) -> dict[str, float]:
+    """The median and max of fitness and of each descriptor over the valid individuals of the
+    last generation (NaN if none is valid)."""
+    last = history[history["generation"] == history["generation"].max()]
+    valid = last[np.isfinite(last["fitness"].to_numpy(dtype=float))]
+    row: dict[str, float] = {}
+    for statistic in ("median", "max"):
+        for name in ("mean_fitness", *DESCRIPTOR_NAMES):
+            column = valid["fitness" if name == "mean_fitness" else name].astype(float)
+            value = getattr(column, statistic)() if len(valid) else math.nan
+            row[statistic_column(name, statistic)] = float(value)
+    return row
 
 
 def _check_numeric(frame: pd.DataFrame, columns: Sequence[str], path: str | Path) -> None:
@@ -158,7 +189,8 @@ def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataF
                 f"and {source.condition} seed {source.seed}); each run has its own history"
             )
         files[resolved] = source
-        per_generation = _summaries(load_history(source.history))
+        history = load_history(source.history)
+        per_generation = _summaries(history)
         keys: dict[str, str | int] = {
             "condition": source.condition,
             "seed": source.seed,
@@ -166,11 +198,12 @@ def aggregate_runs(sources: Sequence[RunSource]) -> tuple[pd.DataFrame, pd.DataF
         }
         progressions.append(per_generation.assign(**keys))
         last = {str(k): v for k, v in per_generation.iloc[-1].to_dict().items()}
-        runs.append({**keys, **last})
+        runs.append({**keys, **last, **_last_generation_spread(history)})
     order = list(dict.fromkeys(s.condition for s in sources))
     columns_p = [*RUN_KEYS, *progressions[0].columns.drop(list(RUN_KEYS))]
     progression = pd.concat(progressions, ignore_index=True)[columns_p]
-    run_table = pd.DataFrame(runs)[columns_p]
+    spread = [c for c in runs[0] if c not in columns_p]
+    run_table = pd.DataFrame(runs)[[*columns_p, *spread]]
     return _ordered(run_table, order), _ordered(progression, order)
 
 

@@ -32,6 +32,8 @@ MEASURE_LABELS: dict[str, str] = {
     "symmetry": "Symmetry",
     "mean_fitness": "Fitness",
 }
+#: The paper's runs per condition ("the final generations of 20 runs", its Figures 4 and 5).
+PAPER_RUNS_PER_CONDITION = 20
 #: The paper's row name -> evomorph's measure name.
 PAPER_ROWS: dict[str, str] = {label: measure for measure, label in MEASURE_LABELS.items()}
 #: A stated direction: which of the paper's two conditions has the larger value.

@@ -13,6 +13,11 @@ tie-corrected variance and a continuity correction of 0.5 towards the mean; two-
 p = min(1, 2 · min(lower, upper)). scipy.stats computes each of these branches; only the choice
 of branch, the effect sizes and the Holm step-down are done here.
 
+Each Cliff's delta comes with a 95 % bootstrap confidence interval (`cliffs_delta_ci`:
+``scipy.stats.bootstrap``, BCa, a fixed seed; the percentile interval where BCa is undefined).
+`implied_effect` inverts a printed p-value through R's exact null distribution: the range of U
+and of |delta| consistent with it (docs/method.md §13).
+
 Degenerate cases give NaN with a note instead of an exception: fewer than two values per group,
 all paired differences zero, all values equal. With fewer than 6 pairs the signed-rank test
 cannot reach p < 0.05 (two-sided); its p is still given, with a note.
@@ -24,6 +29,7 @@ import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import pandas as pd
@@ -44,6 +50,10 @@ MIN_PAIRS_FOR_5_PERCENT = 6
 R_EXACT_BELOW = 50
 #: How a p-value was computed (the CSV's ``*_method`` columns).
 EXACT, NORMAL = "exact", "normal"
+#: The bootstrap of every Cliff's delta: confidence level, resamples, and its fixed seed.
+CI_LEVEL, CI_RESAMPLES, CI_SEED = 0.95, 9999, 20221
+#: How a confidence interval was computed (the CSV's ``rank_sum_effect_ci_method``).
+BCA, PERCENTILE = "BCa", "percentile"
 
 STATS_COLUMNS: tuple[str, ...] = (
     "measure",
@@ -64,6 +74,9 @@ STATS_COLUMNS: tuple[str, ...] = (
     "rank_sum_p",
     "rank_sum_p_holm",
     "rank_sum_effect",
+    "rank_sum_effect_ci_low",
+    "rank_sum_effect_ci_high",
+    "rank_sum_effect_ci_method",
     "rank_sum_method",
     "note",
 )
@@ -104,6 +117,175 @@ def cliffs_delta(a: np.ndarray, b: np.ndarray) -> float:
         return float("nan")
     diff = a[:, None] - b[None, :]
     return float((np.sum(diff > 0) - np.sum(diff < 0)) / diff.size)
+
+
+def _cliffs_delta_along(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
+    """`cliffs_delta` of every resample at once (the vectorized statistic of the bootstrap)."""
+    x, y = np.moveaxis(x, axis, -1), np.moveaxis(y, axis, -1)
+    signs = np.sign(x[..., :, None] - y[..., None, :])
+    return signs.mean(axis=(-2, -1))
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConfidenceInterval:
+    """A two-sided confidence interval and how it was computed (`BCA` or `PERCENTILE`)."""
+
+    low: float
+    high: float
+    method: str
+
+
+def cliffs_delta_ci(a: ArrayLike, b: ArrayLike, *, seed: int = CI_SEED) -> ConfidenceInterval:
+    """The `CI_LEVEL` bootstrap confidence interval of Cliff's delta of ``a`` against ``b``
+    (``scipy.stats.bootstrap``: the two samples resampled independently, `CI_RESAMPLES`
+    resamples from ``seed``). BCa first; where BCa is undefined (every resample gives the same
+    delta, e.g. complete separation, or its jackknife is degenerate: scipy returns NaN) the
+    percentile interval of the same resamples. NaN values are dropped first; NaN bounds with
+    fewer than two values in a sample."""
+    x = np.asarray(a, dtype=float)
+    y = np.asarray(b, dtype=float)
+    x, y = x[~np.isnan(x)], y[~np.isnan(y)]
+    if x.size < 2 or y.size < 2:
+        return ConfidenceInterval(low=math.nan, high=math.nan, method="")
+    common = {
+        "statistic": _cliffs_delta_along,
+        "vectorized": True,
+        "n_resamples": CI_RESAMPLES,
+        "confidence_level": CI_LEVEL,
+        "batch": 1000,
+    }
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # BCa's DegenerateDataWarning: handled below
+        result = stats.bootstrap((x, y), method="BCa", rng=np.random.default_rng(seed), **common)
+        low, high = map(float, (result.confidence_interval.low, result.confidence_interval.high))
+        if not (math.isnan(low) or math.isnan(high)):
+            return ConfidenceInterval(low=low, high=high, method=BCA)
+        result = stats.bootstrap(
+            (x, y),
+            method="percentile",
+            bootstrap_result=result,
+            rng=np.random.default_rng(seed),
+            **{**common, "n_resamples": 0},
+        )
+    ci = result.confidence_interval
+    return ConfidenceInterval(low=float(ci.low), high=float(ci.high), method=PERCENTILE)
+
+
+@cache
+def exact_rank_sum_p_values(n_a: int, n_b: int) -> tuple[float, ...]:
+    """R's exact two-sided p-value of the rank-sum test of n_a against n_b values without ties,
+    for each U = 0 … n_a·n_b: p = min(1, 2·min(P(W <= U), P(W >= U))) under the null, the
+    distribution counted exactly (the number of rank arrangements with each U)."""
+    if n_a < 1 or n_b < 1:
+        raise InputError(f"the rank-sum test needs values in both samples ({n_a}, {n_b})")
+    # counts[u]: arrangements of i values of A among j of B with U = u, built up over j.
+    table = [[(1,)] * (n_b + 1)]
+    for i in range(1, n_a + 1):
+        row = [(1,)]
+        for j in range(1, n_b + 1):
+            # The largest value is A's (adds j to U) or B's.
+            shorter_a, shorter_b = table[i - 1][j], row[j - 1]
+            counts = [0] * (i * j + 1)
+            for u, c in enumerate(shorter_a):
+                counts[u + j] += c
+            for u, c in enumerate(shorter_b):
+                counts[u] += c
+            row.append(tuple(counts))
+        table.append(row)
+    counts = table[n_a][n_b]
+    total = sum(counts)
+    lower = np.cumsum(counts)
+    upper = np.cumsum(counts[::-1])[::-1]
+    return tuple(
+        min(1.0, 2 * float(min(lo, up)) / total) for lo, up in zip(lower, upper, strict=True)
+    )
+
+
+def printed_p(p: float) -> str:
+    """A p-value as the paper prints it: two significant digits (C's ``%.2g``, the label of
+    ggsignif's ``geom_signif``), e.g. 1.3e-06, 2e-06, 0.0066."""
+    return f"{p:.2g}"
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImpliedEffect:
+    """What a printed p-value of R's exact rank-sum test of n_a against n_b values implies:
+    the U (below its mean n_a·n_b/2; the mirror U' = n_a·n_b − U gives the same p) and the
+    |Cliff's delta| = 1 − 2U/(n_a·n_b). ``attainable``: some U's exact p prints as the paper's;
+    then [u_low, u_high] are those U. Otherwise no U does, and u_low, u_high are the two
+    adjacent U whose p-values bracket it: the p lies between two attainable values."""
+
+    n_a: int
+    n_b: int
+    u_low: int
+    u_high: int
+    attainable: bool
+
+    @property
+    def delta_low(self) -> float:
+        """The smallest |delta| of the range (from ``u_high``)."""
+        return 1 - 2 * self.u_high / (self.n_a * self.n_b)
+
+    @property
+    def delta_high(self) -> float:
+        """The largest |delta| of the range (from ``u_low``)."""
+        return 1 - 2 * self.u_low / (self.n_a * self.n_b)
+
+
+def implied_effect(p: float, n_a: int, n_b: int) -> ImpliedEffect:
+    """The U and |delta| range consistent with the printed p-value ``p`` (as `printed_p`
+    rounds) of R's exact rank-sum test of n_a against n_b values without ties."""
+    if not 0 < p <= 1:
+        raise InputError(f"a p-value must be in (0, 1], got {p!r}")
+    target = float(printed_p(p))
+    half = n_a * n_b // 2
+    p_of_u = exact_rank_sum_p_values(n_a, n_b)[: half + 1]  # increasing in U up to the mean
+    matches = [u for u, q in enumerate(p_of_u) if float(printed_p(q)) == target]
+    if matches:
+        return ImpliedEffect(
+            n_a=n_a, n_b=n_b, u_low=min(matches), u_high=max(matches), attainable=True
+        )
+    above = next((u for u, q in enumerate(p_of_u) if q > target), len(p_of_u))
+    if above == 0 or above == len(p_of_u):
+        raise InputError(
+            f"p = {p:g} is outside the p-values of {n_a} against {n_b} values "
+            f"({p_of_u[0]:.2g} to {p_of_u[-1]:.2g})"
+        )
+    return ImpliedEffect(n_a=n_a, n_b=n_b, u_low=above - 1, u_high=above, attainable=False)
+
+
+def attainable_sizes(p: float, largest: int, smallest: int = 2) -> list[tuple[int, int]]:
+    """Every (n_a, n_b), smallest <= n_b <= n_a <= largest, at which R's exact rank-sum test
+    without ties has a p-value that prints as ``p``; largest n_a + n_b first."""
+    sizes = [
+        (n_a, n_b)
+        for n_a in range(smallest, largest + 1)
+        for n_b in range(smallest, n_a + 1)
+        if implied_effect_or_none(p, n_a, n_b) is not None
+    ]
+    return sorted(sizes, key=lambda s: (-(s[0] + s[1]), -s[0]))
+
+
+def implied_effect_or_none(p: float, n_a: int, n_b: int) -> ImpliedEffect | None:
+    """`implied_effect` where ``p`` is attainable at n_a against n_b, else None."""
+    try:
+        effect = implied_effect(p, n_a, n_b)
+    except InputError:
+        return None
+    return effect if effect.attainable else None
+
+
+def iqr_filtered(values: ArrayLike) -> np.ndarray:
+    """The values within [Q1 − 1.5·IQR, Q3 + 1.5·IQR] (R's default quantiles, type 7, which
+    numpy's default "linear" method computes): the authors' "filtered" samples
+    (``experiments/EC_students/plots.R:371-378``). NaN values are dropped first."""
+    v = np.asarray(values, dtype=float)
+    v = v[~np.isnan(v)]
+    if v.size == 0:
+        return v
+    q1, q3 = np.quantile(v, [0.25, 0.75])
+    spread = 1.5 * (q3 - q1)
+    return v[(v >= q1 - spread) & (v <= q3 + spread)]
 
 
 def _quiet(func, *args, **kwargs):
@@ -223,6 +405,7 @@ def compare_measure(
     # Rank sum / Mann-Whitney U, independent samples.
     rs_stat = rs_p = rs_effect = nan
     rs_method = ""
+    ci = ConfidenceInterval(low=nan, high=nan, method="")
     if x.size < 1 or y.size < 1 or x.size + y.size < 3:
         notes.append(f"rank-sum: n/a ({x.size} and {y.size} runs)")
     elif np.all(np.concatenate([x, y]) == x[0]):
@@ -231,6 +414,7 @@ def compare_measure(
         result = rank_sum_test(x, y)
         rs_stat, rs_p, rs_method = result.statistic, result.p, result.method
         rs_effect = cliffs_delta(x, y)
+        ci = cliffs_delta_ci(x, y)
         if rs_method == NORMAL and x.size < R_EXACT_BELOW and y.size < R_EXACT_BELOW:
             notes.append("rank-sum: tied values, normal approximation (as R)")
     row.update(
@@ -241,6 +425,9 @@ def compare_measure(
         rank_sum_statistic=rs_stat,
         rank_sum_p=rs_p,
         rank_sum_effect=rs_effect,
+        rank_sum_effect_ci_low=ci.low,
+        rank_sum_effect_ci_high=ci.high,
+        rank_sum_effect_ci_method=ci.method,
         rank_sum_method=rs_method,
         note="; ".join(notes),
     )

@@ -1,7 +1,12 @@
 """The paper's tables as CSV, Markdown and LaTeX (booktabs): one Wilcoxon table per experiment
 (descriptor rows with the paper's names plus Fitness, the headline test's "p <" column first,
-p < alpha in bold; the caption says which test the paper names and which its code ran) and the
-table of EA parameters.
+p < alpha in bold, Cliff's delta with its 95 % bootstrap CI; the caption says which test the
+paper names and which its code ran) and the table of EA parameters.
+
+The signed-rank test pairs runs by seed index. That pairing means something only when the two
+conditions' runs of a seed share their random numbers (``random_streams: common``); with
+independent streams it pairs unrelated runs, so the Markdown and LaTeX tables leave it out
+(unless it is the headline). The CSV always holds both tests.
 """
 
 from __future__ import annotations
@@ -14,7 +19,14 @@ from pathlib import Path
 import pandas as pd
 
 from evomorph.analysis.io import write_csv_atomic
-from evomorph.analysis.stats import STATS_COLUMNS, TESTS, is_significant
+from evomorph.analysis.stats import (
+    CI_LEVEL,
+    CI_RESAMPLES,
+    CI_SEED,
+    STATS_COLUMNS,
+    TESTS,
+    is_significant,
+)
 from evomorph.errors import InputError
 from evomorph.files import write_text_atomic
 
@@ -28,6 +40,11 @@ PROVENANCE = (
     "R's unpaired wilcox.test (rank-sum) through ggsignif's geom_signif in plots.R. Both tests "
     "as R computes them: exact without ties and with fewer than 50 values, else the normal "
     "approximation with continuity correction."
+)
+#: How the CIs on delta were computed, for the captions.
+CI_TEXT = (
+    f"{CI_LEVEL:.0%} bootstrap CI (scipy.stats.bootstrap, BCa, {CI_RESAMPLES} resamples, seed "
+    f"{CI_SEED}; the percentile interval where BCa is undefined, e.g. at δ = ±1)"
 )
 EFFECT_NAMES: dict[str, tuple[str, str]] = {
     # (Markdown, LaTeX) symbol of each test's effect size.
@@ -86,6 +103,23 @@ def _number(value: float) -> str:
     return "n/a" if math.isnan(value) else f"{value:.3g}"
 
 
+def _effect_cells(r: dict, test: str, latex: bool = False) -> list[str]:
+    """The effect size and, for the rank-sum test, its CI "[low, high]"."""
+    na = r"\text{n/a}" if latex else "n/a"
+    effect = _number(r[f"{test}_effect"]).replace("n/a", na)
+    if test != "rank_sum":
+        return [effect]
+    low, high = r["rank_sum_effect_ci_low"], r["rank_sum_effect_ci_high"]
+    if math.isnan(low):
+        return [effect, na]
+    return [effect, f"[{low:.2f}, {high:.2f}]"]
+
+
+def _effect_header(test: str, latex: bool = False) -> list[str]:
+    symbol = EFFECT_NAMES[test][1 if latex else 0]
+    return [symbol, "95 % CI" if not latex else r"95\,\% CI"] if test == "rank_sum" else [symbol]
+
+
 @dataclass(frozen=True, kw_only=True)
 class TableSpec:
     """How to lay out one experiment's table."""
@@ -95,16 +129,38 @@ class TableSpec:
     condition_b: str
     headline: str
     alpha: float
+    #: Whether runs of one seed share their random streams (``random_streams: common``).
+    paired: bool = False
 
     def __post_init__(self) -> None:
         if self.headline not in TESTS:
             raise InputError(f"unknown headline test {self.headline!r}; use one of {TESTS}")
 
     @property
-    def tests(self) -> tuple[str, str]:
-        """The headline test first, then the other."""
+    def tests(self) -> tuple[str, ...]:
+        """The tests shown: the headline first, then the signed-rank test only where the pairing
+        by seed means something (`paired`)."""
         other = next(t for t in TESTS if t != self.headline)
+        if other == "signed_rank" and not self.paired:
+            return (self.headline,)
         return self.headline, other
+
+    def pairing_note(self) -> str:
+        """Why the signed-rank test is or is not shown."""
+        if self.paired:
+            return (
+                "Signed-rank: runs paired by seed index, which share their random streams "
+                "(random_streams: common)."
+            )
+        if "signed_rank" in self.tests:
+            return (
+                "Signed-rank: runs paired by seed index although their random streams are "
+                "independent, so the pairs are unrelated; shown because it is the headline."
+            )
+        return (
+            "The paired signed-rank test is left out: with independent random streams per "
+            "condition, runs of one seed are unrelated (it is in the CSV)."
+        )
 
 
 def _check(table: pd.DataFrame) -> None:
@@ -124,24 +180,20 @@ def _notes(table: pd.DataFrame) -> list[tuple[str, str]]:
 def to_markdown(table: pd.DataFrame, spec: TableSpec) -> str:
     """A GitHub-flavoured Markdown table, p < alpha in bold, notes below."""
     _check(table)
-    first, second = spec.tests
-    header = [
-        "Descriptor",
-        f"mean {spec.condition_a}",
-        f"mean {spec.condition_b}",
-        "p <",
-        "Holm p",
-        EFFECT_NAMES[first][0],
-        f"p ({second.replace('_', '-')})",
-        "Holm p",
-        EFFECT_NAMES[second][0],
-    ]
+    tests = spec.tests
+    first = tests[0]
+    header = ["Descriptor", f"mean {spec.condition_a}", f"mean {spec.condition_b}"]
+    header += ["p <", "Holm p", *_effect_header(first)]
+    for test in tests[1:]:
+        header += [f"p ({test.replace('_', '-')})", "Holm p", *_effect_header(test)]
+    also = "".join(f"; also {TEST_NAMES[t]}" for t in tests[1:])
     lines = [
         f"**{spec.title}** — {spec.condition_a} vs. {spec.condition_b}. "
-        f"Headline test (p <): {TEST_NAMES[first]}; also {TEST_NAMES[second]}. "
-        f"{PROVENANCE} "
-        f"Effect sizes A − B: r = matched-pairs rank-biserial, δ = Cliff's delta. "
-        f"Holm-adjusted over the {len(table)} rows. Bold: p < {spec.alpha:g}.",
+        f"Headline test (p <): {TEST_NAMES[first]}{also}. "
+        f"{PROVENANCE} {spec.pairing_note()} "
+        f"Effect sizes A − B: δ = Cliff's delta, with its {CI_TEXT}"
+        + ("; r = matched-pairs rank-biserial" if "signed_rank" in tests else "")
+        + f". Holm-adjusted over the {len(table)} rows. Bold: p < {spec.alpha:g}.",
         "",
         "| " + " | ".join(header) + " |",
         "|" + "|".join([":---"] + ["---:"] * (len(header) - 1)) + "|",
@@ -153,12 +205,9 @@ def to_markdown(table: pd.DataFrame, spec: TableSpec) -> str:
 
     for r in table.to_dict("records"):
         cells = [str(r["label"]), _number(r["mean_a"]), _number(r["mean_b"])]
-        for test in (first, second):
-            cells += [
-                p_cell(r[f"{test}_p"]),
-                p_cell(r[f"{test}_p_holm"]),
-                _number(r[f"{test}_effect"]),
-            ]
+        for test in tests:
+            cells += [p_cell(r[f"{test}_p"]), p_cell(r[f"{test}_p_holm"])]
+            cells += _effect_cells(r, test)
         lines.append("| " + " | ".join(cells) + " |")
     notes = _notes(table)
     if notes:
@@ -170,33 +219,40 @@ def to_markdown(table: pd.DataFrame, spec: TableSpec) -> str:
 def to_latex(table: pd.DataFrame, spec: TableSpec) -> str:
     """A booktabs ``tabular`` (needs ``\\usepackage{booktabs}``), p < alpha in bold."""
     _check(table)
-    first, second = spec.tests
+    tests = spec.tests
     a, b = latex_escape(spec.condition_a), latex_escape(spec.condition_b)
 
     def p_cell(p: float) -> str:
         text = format_p_latex(p)
         return f"$\\mathbf{{{text}}}$" if is_significant(p, spec.alpha) else f"${text}$"
 
+    header = [
+        f"Descriptor & {a} & {b} & $p <$ & Holm & " + " & ".join(_effect_header(tests[0], True))
+    ]
+    for test in tests[1:]:
+        header.append(
+            f"$p$ ({latex_escape(test.replace('_', '-'))}) & Holm & "
+            + " & ".join(_effect_header(test, True))
+        )
+    columns = 1 + 2 + sum(2 + len(_effect_header(t)) for t in tests)
     lines = [
-        f"% {latex_escape(spec.title)}: {TEST_NAMES[first]} (headline) and {TEST_NAMES[second]};",
+        f"% {latex_escape(spec.title)}: " + " and ".join(TEST_NAMES[t] for t in tests) + ";",
         f"% {PROVENANCE}",
+        f"% {spec.pairing_note()}",
+        f"% delta: Cliff's delta, with its {CI_TEXT}.",
         f"% Holm-adjusted over the rows; bold: p < {spec.alpha:g}.",
-        r"\begin{tabular}{lrrrrrrrr}",
+        r"\begin{tabular}{l" + "r" * (columns - 1) + "}",
         r"\toprule",
-        f" & \\multicolumn{{8}}{{c}}{{{latex_escape(spec.title)}}} \\\\",
-        r"\cmidrule(lr){2-9}",
-        f"Descriptor & {a} & {b} & $p <$ & Holm & {EFFECT_NAMES[first][1]} & "
-        f"$p$ ({latex_escape(second.replace('_', '-'))}) & Holm & {EFFECT_NAMES[second][1]} \\\\",
+        f" & \\multicolumn{{{columns - 1}}}{{c}}{{{latex_escape(spec.title)}}} \\\\",
+        f"\\cmidrule(lr){{2-{columns}}}",
+        " & ".join(header) + r" \\",
         r"\midrule",
     ]
     for r in table.to_dict("records"):
         cells = [latex_escape(str(r["label"])), _number(r["mean_a"]), _number(r["mean_b"])]
-        for test in (first, second):
-            cells += [
-                p_cell(r[f"{test}_p"]),
-                p_cell(r[f"{test}_p_holm"]),
-                _number(r[f"{test}_effect"]).replace("n/a", r"\text{n/a}"),
-            ]
+        for test in tests:
+            cells += [p_cell(r[f"{test}_p"]), p_cell(r[f"{test}_p_holm"])]
+            cells += _effect_cells(r, test, latex=True)
         lines.append(" & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}"]
     for label, note in _notes(table):

@@ -129,6 +129,13 @@ def _add_stats(sub: Subparsers) -> None:
     p.add_argument("--title", default="")
     p.add_argument("--headline", choices=["signed_rank", "rank_sum"], default="rank_sum")
     p.add_argument("--alpha", type=number("analysis.alpha"), default=0.05)
+    p.add_argument(
+        "--random-streams",
+        choices=["independent", "common"],
+        default="independent",
+        help="the study's evolution.random_streams: the tables show the seed-paired signed-rank "
+        "test only with common streams (or as the headline)",
+    )
     p.add_argument("--out-csv", required=True, metavar="TABLE.csv")
     p.add_argument("--out-md", required=True, metavar="TABLE.md")
     p.add_argument("--out-tex", required=True, metavar="TABLE.tex")
@@ -156,6 +163,7 @@ def _stats(args: argparse.Namespace) -> None:
         condition_b=b,
         headline=args.headline,
         alpha=args.alpha,
+        paired=args.random_streams == "common",
     )
     table = compare_conditions(read_aggregate_table(args.runs, "runs"), a, b)
     write_stats_tables(
@@ -168,6 +176,12 @@ def _add_compare_paper(sub: Subparsers) -> None:
         "compare-paper", help="one experiment's statistics side by side with the paper's"
     )
     p.add_argument("--stats", required=True, metavar="TABLE.csv", help="from `evomorph stats`")
+    p.add_argument(
+        "--runs",
+        metavar="RUNS.csv",
+        help="from `evomorph aggregate`: the authors' six tests (run-level mean, median, max; "
+        "full and filtered); without it they are left empty",
+    )
     p.add_argument(
         "--paper",
         metavar="KEY",
@@ -202,5 +216,8 @@ def _compare_paper(args: argparse.Namespace) -> None:
         stats = read_table(args.stats, STATS_COLUMNS)
     except InputError as exc:
         raise InputError(f"{exc}; expected a statistics table (evomorph stats --out-csv)") from None
-    comparison = compare_with_paper(stats, paper, alpha=args.alpha)
+    from evomorph.analysis.aggregate import read_aggregate_table
+
+    runs = read_aggregate_table(args.runs, "runs") if args.runs else None
+    comparison = compare_with_paper(stats, paper, alpha=args.alpha, runs=runs, conditions=(a, b))
     write_comparison(comparison, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))

@@ -1,0 +1,334 @@
+"""Every number that README.md and docs/results.md cite from the committed replication study,
+rebuilt from the committed files (docs/results/: runs.csv, progression.csv, tables/,
+evolve_benchmarks.csv, provenance.md; config/replication.yaml), so that the text cannot drift
+from its data. Each claim: the file, a pattern whose groups are the cited numbers, and a function
+that recomputes them from the data (compared as the text rounds them)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from evomorph.analysis.paper import paper_results
+from evomorph.analysis.stats import cliffs_delta, implied_effect, rank_sum_test
+from evomorph.config import load_study_config
+
+# The claims table below is laid out one claim per entry (fmt: skip), wider than 100 columns.
+# ruff: noqa: E501
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "docs/results"
+_SUPER = str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789")
+
+
+def number(text: str) -> float:
+    """A cited number as float: 1,234 · 6.2·10⁻⁴ · 1.3·10⁻⁶ · 10⁻⁸."""
+    text = text.replace(",", "").strip().rstrip(".")
+    if text.startswith("10⁻"):
+        text = "1·" + text
+    if "·10" in text:
+        mantissa, _, exponent = text.partition("·10")
+        return float(mantissa) * 10 ** int(exponent.translate(_SUPER))
+    return float(text)
+
+
+def same(cited: str, value: float) -> bool:
+    """The value rounds to the cited text: to its significant digits (or decimals)."""
+    x = number(cited)
+    digits = re.sub(r"[^0-9]", "", cited.rstrip(".").split("·")[0].replace(",", "")).lstrip("0")
+    sig = max(1, len(digits))
+    return float(f"{value:.{sig}g}") == pytest.approx(x, rel=1e-9) or (
+        "." in cited.rstrip(".")
+        and "·" not in cited
+        and round(value, len(cited.rstrip(".").split(".")[1])) == x
+    )
+
+
+@cache
+def runs() -> pd.DataFrame:
+    return pd.read_csv(RESULTS / "runs.csv")
+
+
+@cache
+def progression() -> pd.DataFrame:
+    return pd.read_csv(RESULTS / "progression.csv")
+
+
+@cache
+def benchmarks() -> pd.DataFrame:
+    return pd.read_csv(RESULTS / "evolve_benchmarks.csv")
+
+
+@cache
+def study():
+    return load_study_config(ROOT / "config/replication.yaml")
+
+
+def values(condition: str, measure: str, data: pd.DataFrame | None = None) -> np.ndarray:
+    frame = runs() if data is None else data
+    return frame.loc[frame["condition"] == condition, measure].to_numpy(dtype=float)
+
+
+def p(a: str, b: str, measure: str, generation: int | None = None) -> float:
+    data = None
+    if generation is not None:
+        data = progression()[progression()["generation"] == generation]
+    return rank_sum_test(values(a, measure, data), values(b, measure, data)).p
+
+
+def delta(a: str, b: str, measure: str) -> float:
+    return cliffs_delta(values(a, measure), values(b, measure))
+
+
+def mean(condition: str, measure: str) -> float:
+    return float(values(condition, measure).mean())
+
+
+DESCRIPTORS = (
+    "branching", "coverage", "joints", "limbs", "length_of_limbs", "proportion", "size",
+    "symmetry",
+)  # fmt: skip
+EXP = {
+    1: ("plain_la", "plain_nola"),
+    2: ("plain_nola", "rough_nola"),
+    3: ("plain_la", "rough_la"),
+    4: ("plain_la_strong", "plain_nola"),
+}
+
+
+def exp_ps(e: int, measures=(*DESCRIPTORS, "mean_fitness")) -> list[float]:
+    return [p(*EXP[e], m) for m in measures]
+
+
+def significant(e: int) -> list[str]:
+    return [m for m in DESCRIPTORS if p(*EXP[e], m) < 0.05]
+
+
+def cost_per_run(condition: str) -> float:
+    b = benchmarks()
+    return float(b.loc[b["condition"] == condition, "wall_s"].mean())
+
+
+def evaluations(s) -> int:
+    return s.evolution.population_size + s.evolution.generations * s.evolution.offspring_size
+
+
+def paper_scale() -> float:
+    paper = load_study_config(ROOT / "config/paper.yaml")
+    return evaluations(paper) / evaluations(study())
+
+
+def paper_core_hours() -> float:
+    paper = load_study_config(ROOT / "config/paper.yaml")
+    total = sum(cost_per_run(c) for c in paper.conditions)
+    return total * paper_scale() * len(paper.seeds) / 3600
+
+
+def la_per_robot(condition: str) -> np.ndarray:
+    return values(condition, "linear_actuators")
+
+
+def paper_exp2_deltas() -> list[float]:
+    reported = paper_results().experiment("exp2").p
+    effects = [implied_effect(reported[m], 20, 20) for m in DESCRIPTORS if m != "size"]
+    return [min(e.delta_low for e in effects), max(e.delta_high for e in effects)]
+
+
+def size_median_range() -> list[float]:
+    pr = progression()
+    late = pr[pr["generation"] >= 10]
+    medians = late.groupby(["condition", "generation"])["size"].median()
+    return [float(medians.min()), float(medians.max())]
+
+
+def divergence_range(measures, generation) -> list[float]:
+    ps = [p(*EXP[2], m, generation) for m in measures]
+    return [min(ps), max(ps)]
+
+
+SEVEN = [m for m in DESCRIPTORS if m != "proportion"]
+
+
+@dataclass(frozen=True)
+class Claim:
+    file: str
+    pattern: str
+    compute: Callable[[], list[float]]
+
+
+CLAIMS: tuple[Claim, ...] = (
+    # --- docs/results.md: the study (design parameters from the config)
+    Claim("docs/results.md", r"\| runs per condition \| 20 \| (\d+) \(seeds 1–(\d+)",
+          lambda: [len(study().seeds), max(study().seeds)]),
+    Claim("docs/results.md", r"\| μ, λ \| 100, 50 \| (\d+), (\d+)",
+          lambda: [study().evolution.population_size, study().evolution.offspring_size]),
+    Claim("docs/results.md", r"\| generations \| 300 \| (\d+) \|",
+          lambda: [study().evolution.generations]),
+    Claim("docs/results.md", r"\| evaluations per run \| ([\d,]+) \| (\d+) \|",
+          lambda: [evaluations(load_study_config(ROOT / "config/paper.yaml")),
+                   evaluations(study())]),
+    Claim("docs/results.md", r"each of its (\d+) evolve jobs", lambda: [len(benchmarks())]),
+    # --- Experiment 1
+    Claim("docs/results.md", r"every rank-sum p lies between ([\d.]+) and ([\d.]+), as the "
+          r"paper's lie between ([\d.]+) and ([\d.]+)",
+          lambda: [min(exp_ps(1)), max(exp_ps(1)), min(paper_results().experiment("exp1").p.values()),
+                   max(paper_results().experiment("exp1").p.values())]),
+    # --- Experiment 2
+    Claim("docs/results.md", r"reproduces in (\d) of its (\d) descriptors",
+          lambda: [len(significant(2)), len(DESCRIPTORS)]),
+    Claim("docs/results.md", r"finds seven of them different, each at\nrank-sum p between "
+          r"([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) and ([\d.]+)",
+          lambda: [min(p(*EXP[2], m) for m in significant(2)),
+                   max(p(*EXP[2], m) for m in significant(2))]),
+    *(
+        Claim("docs/results.md",
+              rf"\| {label} \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) \|",
+              lambda m=m: [mean("plain_nola", m), mean("rough_nola", m), p(*EXP[2], m),
+                           paper_results().experiment("exp2").p[m]])
+        for m, label in zip(DESCRIPTORS, (
+            "branching", "coverage", "relative number of joints", "relative number of limbs",
+            "relative length of limbs", "proportion", "absolute size", "symmetry"), strict=True)
+    ),
+    Claim("docs/results.md", r"mean fitness is ([\d.]+)\nagainst ([\d.]+), p = ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)",
+          lambda: [mean("rough_nola", "mean_fitness"), mean("plain_nola", "mean_fitness"),
+                   p(*EXP[2], "mean_fitness")]),
+    Claim("docs/results.md", r"p = ([\d.]+), Cliff's δ = \+([\d.]+), means ([\d.]+) and\n  ([\d.]+)",
+          lambda: [p(*EXP[2], "proportion"), delta(*EXP[2], "proportion"),
+                   mean("plain_nola", "proportion"), mean("rough_nola", "proportion")]),
+    Claim("docs/results.md", r"\|δ\| between ([\d.]+) and ([\d.]+) for the seven",
+          paper_exp2_deltas),
+    Claim("docs/results.md", r"seven differences have \|δ\| between ([\d.]+) and ([\d.]+)",
+          lambda: [min(abs(delta(*EXP[2], m)) for m in SEVEN),
+                   max(abs(delta(*EXP[2], m)) for m in SEVEN)]),
+    Claim("docs/results.md", r"\(p ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\n  against ([\d.]+)\)",
+          lambda: [p(*EXP[2], "size"), paper_results().experiment("exp2").p["size"]]),
+    # --- progression
+    Claim("docs/results.md", r"rank-sum p between ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\n  and ([\d.]+) there",
+          lambda: divergence_range([m for m in SEVEN if m != "symmetry"], 10)),
+    Claim("docs/results.md", r"symmetry \(p ([\d.]+) at generation 10, ([\d.]+) at 20\)",
+          lambda: [p(*EXP[2], "symmetry", 10), p(*EXP[2], "symmetry", 20)]),
+    Claim("docs/results.md", r"smallest p at\s+generation 50 \(([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\)",
+          lambda: [p(*EXP[2], "size", 50)]),
+    Claim("docs/results.md", r"symmetry's p moves between ([\d.]+) and ([\d.]+)",
+          lambda: [min(p(*EXP[2], "symmetry", g) for g in (10, 20, 30, 40, 50)),
+                   max(p(*EXP[2], "symmetry", g) for g in (10, 20, 30, 40, 50))]),
+    Claim("docs/results.md", r"p is between ([\d.]+) and ([\d.]+) at generations",
+          lambda: [min(p(*EXP[2], "proportion", g) for g in (10, 20, 30, 40, 50)),
+                   max(p(*EXP[2], "proportion", g) for g in (10, 20, 30, 40, 50))]),
+    Claim("docs/results.md", r"that is a difference of ([\d.]+) in the run means; the observed "
+          r"difference is\n([\d.]+)",
+          lambda: [0.95 * float(np.sqrt((values("plain_nola", "proportion").var(ddof=1)
+                                         + values("rough_nola", "proportion").var(ddof=1)) / 2)),
+                   mean("plain_nola", "proportion") - mean("rough_nola", "proportion")]),
+    Claim("docs/results.md", r"the paper's p implies \(\|δ\| ≈ ([\d.]+)\)",
+          lambda: [implied_effect(paper_results().experiment("exp2").p["proportion"], 20, 20)
+                   .delta_high]),
+    # --- Experiment 3
+    Claim("docs/results.md", r"Their rank-sum p is between ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) and ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)",
+          lambda: [min(p(*EXP[3], m) for m in ("branching", "limbs", "length_of_limbs", "symmetry")),
+                   max(p(*EXP[3], m) for m in ("branching", "limbs", "length_of_limbs", "symmetry"))]),
+    Claim("docs/results.md", r"hold\n  ([\d.]+) LAs per robot on average \(([\d.]+) to ([\d.]+) "
+          r"over the runs\) against ([\d.]+)",
+          lambda: [la_per_robot("rough_la").mean(), la_per_robot("rough_la").min(),
+                   la_per_robot("rough_la").max(), la_per_robot("plain_la").mean()]),
+    Claim("docs/results.md", r"relative length of limbs is ([\d.]+), their branching ([\d.]+) "
+          r"and their symmetry ([\d.]+)",
+          lambda: [mean("rough_la", "length_of_limbs"), mean("rough_la", "branching"),
+                   mean("rough_la", "symmetry")]),
+    Claim("docs/results.md", r"fitness ([\d.]+)\n  against ([\d.]+) \(p ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\)",
+          lambda: [mean("rough_la", "mean_fitness"), mean("plain_la", "mean_fitness"),
+                   p(*EXP[3], "mean_fitness")]),
+    Claim("docs/results.md", r"whose fitness is ([\d.]+) \(",
+          lambda: [mean("rough_nola", "mean_fitness")]),
+    # --- Experiment 4
+    Claim("docs/results.md", r"Fitness does not differ \(([\d.]+) against\n  ([\d.]+), p ([\d.]+)\)",
+          lambda: [mean("plain_la_strong", "mean_fitness"), mean("plain_nola", "mean_fitness"),
+                   p(*EXP[4], "mean_fitness")]),
+    Claim("docs/results.md", r"relative number of joints \(p ([\d.]+)\)\n  and symmetry \(p ([\d.]+)\)",
+          lambda: [p(*EXP[4], "joints"), p(*EXP[4], "symmetry")]),
+    Claim("docs/results.md", r"carry ([\d.]+) LAs on average, against ([\d.]+)",
+          lambda: [la_per_robot("plain_la_strong").mean(), la_per_robot("plain_la").mean()]),
+    # --- cost
+    Claim("docs/results.md", r"on average, ([\d.]+) s \(plain_nola\),\n([\d.]+) s \(plain_la\), "
+          r"([\d.]+) s \(rough_nola\) and ([\d.]+) s \(rough_la\) for (\d+) evaluations",
+          lambda: [cost_per_run("plain_nola"), cost_per_run("plain_la"),
+                   cost_per_run("rough_nola"), cost_per_run("rough_la"), evaluations(study())]),
+    Claim("docs/results.md", r"makes ([\d,]+) evaluations, ([\d.]+) times as many",
+          lambda: [evaluations(load_study_config(ROOT / "config/paper.yaml")), paper_scale()]),
+    Claim("docs/results.md", r"≈ (\d+) core-hours, about (\d+) h with",
+          lambda: [paper_core_hours(), paper_core_hours() / 2]),
+    Claim("docs/results.md", r"a rough_la run of (\d+) s, scales to ([\d.]+) h",
+          lambda: [benchmarks().loc[benchmarks()["condition"] == "rough_la", "wall_s"].max(),
+                   benchmarks().loc[benchmarks()["condition"] == "rough_la", "wall_s"].max()
+                   * paper_scale() / 3600]),
+    Claim("docs/results.md", r"mean size is between ([\d.]+) and ([\d.]+) modules",
+          size_median_range),
+    # --- README.md
+    Claim("README.md", r"(\d) of the paper's (\d) descriptor differences reproduce",
+          lambda: [len(significant(2)), len(DESCRIPTORS)]),
+    Claim("README.md", r"\(rank-sum p ([\d·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) to ([\d.]+), weaker than the paper's "
+          r"([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) to ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+), and ([\d.]+) for size\)",
+          lambda: [min(p(*EXP[2], m) for m in significant(2)),
+                   max(p(*EXP[2], m) for m in significant(2)),
+                   min(v for k, v in paper_results().experiment("exp2").p.items() if k != "size"),
+                   max(v for k, v in paper_results().experiment("exp2").p.items() if k != "size"),
+                   paper_results().experiment("exp2").p["size"]]),
+    Claim("README.md", r"whole runs on the AMD host \(wall time per run / (\d+), "
+          r"`docs/results/evidence.md`\): ([\d.]+)–([\d.]+) s plain, ([\d.]+) s rough, "
+          r"([\d.]+) s rough with LAs",
+          lambda: [evaluations(study()),
+                   min(cost_per_run(c) for c in ("plain_nola", "plain_la", "plain_la_strong")) / 780,
+                   max(cost_per_run(c) for c in ("plain_nola", "plain_la", "plain_la_strong")) / 780,
+                   cost_per_run("rough_nola") / 780, cost_per_run("rough_la") / 780]),
+    Claim("README.md", r"(\d+) runs\s+per condition, μ (\d+), λ (\d+), (\d+) generations",
+          lambda: [len(study().seeds), study().evolution.population_size,
+                   study().evolution.offspring_size, study().evolution.generations]),
+    Claim("README.md", r"\((\d+) core-hours, `docs/results/evidence.md`\)",
+          lambda: [paper_core_hours()]),
+    Claim("docs/results/provenance.md", r"(\d+) wall times sum to ([\d,]+) s",
+          lambda: [len(benchmarks()), benchmarks()["wall_s"].sum()]),
+)  # fmt: skip
+
+
+def _cpu_seconds() -> float:
+    text = (RESULTS / "provenance.md").read_text()
+    user, system, total = re.search(
+        r"([\d,]+) s user \+ ([\d,]+) s system = ([\d,]+) s", text
+    ).groups()
+    assert number(user) + number(system) == number(total)
+    return number(total)
+
+
+@pytest.mark.parametrize("claim", CLAIMS, ids=lambda c: f"{c.file}:{c.pattern[:40]}")
+def test_every_cited_number_is_rebuilt_from_the_committed_files(claim: Claim) -> None:
+    text = (ROOT / claim.file).read_text()
+    match = re.search(claim.pattern, text)
+    assert match, f"{claim.file}: the text no longer says {claim.pattern!r}"
+    computed = claim.compute()
+    assert len(computed) == len(match.groups())
+    for cited, value in zip(match.groups(), computed, strict=True):
+        assert same(cited, float(value)), f"{claim.file}: cites {cited}, the data give {value}"
+
+
+def test_the_run_times_cited_are_provenance_md_s() -> None:
+    readme, results = (ROOT / "README.md").read_text(), (ROOT / "docs/results.md").read_text()
+    cpu = _cpu_seconds()
+    wall = re.search(r"\*\*(\d) h (\d+) min (\d+) s\*\* \(([\d,]+) s\)",
+                     (RESULTS / "provenance.md").read_text())  # fmt: skip
+    h, m, s, total = wall.groups()
+    assert int(h) * 3600 + int(m) * 60 + int(s) == number(total)
+    assert f"{cpu:,.0f} CPU-s" in readme and f"{cpu:,.0f} CPU-seconds" in results
+    assert f"{h} h {m} min {s} s" in readme and f"{h} h {m} min from a fresh clone" in results
+
+
+def test_no_normal_approximation_effect_range_remains() -> None:
+    for path in ("README.md", "docs/results.md", "docs/results/evidence.md"):
+        text = (ROOT / path).read_text()
+        assert not re.search(r"0\.85\s*(–|-|and)\s*0\.99", text), path
