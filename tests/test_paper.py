@@ -168,18 +168,10 @@ def test_agree_means_the_same_verdict_and_the_stated_direction() -> None:
         "agree",
         "not compared",
     ]
-    assert list(out["signed_rank_agreement"]) == [
-        "disagree",  # 0.2: not significant
-        "disagree",
-        "disagree",  # 0.04 < 0.05 where the paper's 0.3 is not
-        "not compared",
-        "disagree",
-        "not compared",
-    ]
+    assert "signed_rank_agreement" not in out.columns  # unrelated pairs: not compared
     assert out.loc["coverage", "rank_sum_direction"] == "b_greater"
     assert out.loc["coverage", "paper_direction"] == "a_greater"
     assert out.loc["limbs", "paper_direction"] == "not stated"
-    assert out.loc["symmetry", "signed_rank_verdict"] == "undefined"
     assert out.loc["mean_fitness", "paper_verdict"] == "not reported"
     assert math.isnan(out.loc["mean_fitness", "paper_p"])
     # A stricter alpha turns the paper's 0.01 and 0.02 into "not significant".
@@ -191,9 +183,11 @@ def test_agree_means_the_same_verdict_and_the_stated_direction() -> None:
     )
     md = comparison_markdown(out.reset_index(), spec)
     assert "Direction stated by the paper: Branching plain > rough, Coverage plain > rough." in md
-    assert "| Coverage | 0.001 | significant | 0.01 | significant | -0.60 | disagree |" in md
+    assert "| Coverage | 0.001 | significant | 82 | 0.590 | yes |" in md
+    assert "| 0.01 | significant | -0.60 | disagree |" in md
     assert "- Rank-sum: agrees with the paper on 3 of 5 rows." in md
-    assert "- Signed-rank: agrees with the paper on 0 of 4 rows." in md
+    # Without a runs table the authors' six tests are empty.
+    assert "| not in data | not in data | not in data |" in md
 
 
 def test_an_experiment_the_paper_did_not_run_gives_an_empty_table_that_says_so() -> None:

@@ -13,10 +13,15 @@ from scipy import stats
 
 from evomorph.analysis.stats import (
     MEASURES,
+    attainable_sizes,
     cliffs_delta,
+    cliffs_delta_ci,
     compare_conditions,
     compare_measure,
+    exact_rank_sum_p_values,
     holm,
+    implied_effect,
+    iqr_filtered,
     matched_pairs_rank_biserial,
     rank_sum_test,
     signed_rank_test,
@@ -244,3 +249,70 @@ def test_missing_condition_is_an_input_error() -> None:
     va = {m: np.ones(6) for m in MEASURES}
     with pytest.raises(InputError, match="no runs of condition 'c'"):
         compare_conditions(_runs(va, va), "a", "c")
+
+
+def test_exact_p_of_3_against_3_and_the_u_a_printed_p_implies() -> None:
+    # 3 v 3: the 20 rank sets of A give U = 0..9 with counts 1,1,2,3,3,3,3,2,1,1 (by hand:
+    # the q-binomial [6 choose 3]); p(U) = min(1, 2·min(P(<=U), P(>=U))).
+    ps = exact_rank_sum_p_values(3, 3)
+    assert ps == pytest.approx([0.1, 0.2, 0.4, 0.7, 1.0, 1.0, 0.7, 0.4, 0.2, 0.1])
+    for u, p in enumerate(ps):  # the same as R's test on a sample with that U
+        x, y = np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0])
+        combo = list(itertools.combinations(range(6), 3))
+        for c in combo:
+            values = np.arange(6.0)
+            a, b = values[list(c)], np.delete(values, list(c))
+            if rank_sum_test(a, b).statistic == u:
+                assert rank_sum_test(a, b).p == pytest.approx(p)
+                break
+    assert rank_sum_test(x, y).p == pytest.approx(0.1)
+    # p printed 0.4 is U = 2 (or 7): |delta| = 1 - 4/9.
+    e = implied_effect(0.4, 3, 3)
+    assert (e.u_low, e.u_high, e.attainable) == (2, 2, True)
+    assert e.delta_low == e.delta_high == pytest.approx(5 / 9)
+    # 0.3 lies between p(U=1) = 0.2 and p(U=2) = 0.4: not attainable, U bracketed by 1 and 2.
+    e = implied_effect(0.3, 3, 3)
+    assert (e.u_low, e.u_high, e.attainable) == (1, 2, False)
+    assert (e.delta_low, e.delta_high) == pytest.approx((5 / 9, 7 / 9))
+    with pytest.raises(InputError, match="outside the p-values of 3 against 3"):
+        implied_effect(0.05, 3, 3)  # below the smallest p, 0.1
+
+
+def test_the_papers_four_unattainable_p_values_and_their_delta_range() -> None:
+    # Table 3: 7.6e-7, 8.3e-8, 2.4e-6, 2e-6 are exact p of 20 v 20 (U 33, 23, 39, 38);
+    # 1.3e-6 (branching), 4.5e-6 (joints), 1.6e-6 (length), 0.0066 (size) are not.
+    assert [implied_effect(p, 20, 20).u_low for p in (7.6e-7, 8.3e-8, 2.4e-6, 2e-6)] == [
+        33, 23, 39, 38,
+    ]  # fmt: skip
+    for p, (lo, hi) in {
+        1.3e-6: (35, 36),
+        4.5e-6: (42, 43),
+        1.6e-6: (36, 37),
+        0.0066: (100, 101),
+    }.items():
+        e = implied_effect(p, 20, 20)
+        assert (e.u_low, e.u_high, e.attainable) == (lo, hi, False)
+        assert attainable_sizes(p, 20)  # attainable with fewer runs on a side
+        assert all(n_a + n_b < 40 for n_a, n_b in attainable_sizes(p, 20))
+    assert implied_effect(4.5e-6, 20, 20).delta_low == pytest.approx(0.785)
+    assert implied_effect(8.3e-8, 20, 20).delta_high == pytest.approx(0.885)
+
+
+def test_bootstrap_ci_of_cliffs_delta_is_seeded_bca_with_a_percentile_fallback() -> None:
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(1.0, 1.0, 12), rng.normal(0.0, 1.0, 12)
+    ci = cliffs_delta_ci(a, b)
+    assert ci.method == "BCa" and ci.low < cliffs_delta(a, b) < ci.high
+    assert cliffs_delta_ci(a, b) == ci  # fixed seed: the same interval
+    assert -1 <= ci.low < ci.high <= 1
+    # Complete separation: every resample has delta = 1, BCa is undefined -> percentile [1, 1].
+    separated = cliffs_delta_ci([5.0, 6.0, 7.0], [1.0, 2.0, 3.0])
+    assert (separated.low, separated.high, separated.method) == (1.0, 1.0, "percentile")
+    assert math.isnan(cliffs_delta_ci([1.0], [2.0, 3.0]).low)
+
+
+def test_iqr_filter_drops_values_beyond_1_5_iqr_as_r_quantile_type_7() -> None:
+    # 1..8 and 30: R's quantile gives Q1 = 3, Q3 = 7, IQR 4: keep [-3, 13].
+    values = [1, 2, 3, 4, 5, 6, 7, 8, 30.0]
+    assert list(iqr_filtered(values)) == [1, 2, 3, 4, 5, 6, 7, 8]
+    assert list(iqr_filtered([1.0, 2.0, np.nan])) == [1.0, 2.0]

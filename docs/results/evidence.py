@@ -212,8 +212,9 @@ def main() -> None:
         ]
         if e.paper is not None:
             parts += [
-                "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs (R's exact ",
-                "rule without ties; attainable no: no U gives that p, the U and |δ| bracket it):\n\n",
+                "\nThe paper's p-values and the effect sizes they imply for 20 vs 20 runs (R's ",
+                "exact rule without ties; attainable no: no U gives that p, the U and |δ| ",
+                "bracket it):\n\n",
                 _table(against_paper(runs, a, b, e.paper, n)),
             ]
     cost = costs(pd.read_csv(HERE / "evolve_benchmarks.csv"))

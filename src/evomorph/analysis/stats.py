@@ -30,6 +30,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
+from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -147,26 +148,27 @@ def cliffs_delta_ci(a: ArrayLike, b: ArrayLike, *, seed: int = CI_SEED) -> Confi
     x, y = x[~np.isnan(x)], y[~np.isnan(y)]
     if x.size < 2 or y.size < 2:
         return ConfidenceInterval(low=math.nan, high=math.nan, method="")
-    common = {
-        "statistic": _cliffs_delta_along,
-        "vectorized": True,
-        "n_resamples": CI_RESAMPLES,
-        "confidence_level": CI_LEVEL,
-        "batch": 1000,
-    }
+
+    def run(method: Literal["BCa", "percentile"], previous=None):  # type: ignore[no-untyped-def]
+        return stats.bootstrap(
+            (x, y),
+            _cliffs_delta_along,
+            vectorized=True,
+            n_resamples=0 if previous is not None else CI_RESAMPLES,
+            confidence_level=CI_LEVEL,
+            batch=1000,
+            method=method,
+            bootstrap_result=previous,
+            rng=np.random.default_rng(seed),
+        )
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # BCa's DegenerateDataWarning: handled below
-        result = stats.bootstrap((x, y), method="BCa", rng=np.random.default_rng(seed), **common)
+        result = run("BCa")
         low, high = map(float, (result.confidence_interval.low, result.confidence_interval.high))
         if not (math.isnan(low) or math.isnan(high)):
             return ConfidenceInterval(low=low, high=high, method=BCA)
-        result = stats.bootstrap(
-            (x, y),
-            method="percentile",
-            bootstrap_result=result,
-            rng=np.random.default_rng(seed),
-            **{**common, "n_resamples": 0},
-        )
+        result = run("percentile", result)
     ci = result.confidence_interval
     return ConfidenceInterval(low=float(ci.low), high=float(ci.high), method=PERCENTILE)
 
@@ -179,9 +181,9 @@ def exact_rank_sum_p_values(n_a: int, n_b: int) -> tuple[float, ...]:
     if n_a < 1 or n_b < 1:
         raise InputError(f"the rank-sum test needs values in both samples ({n_a}, {n_b})")
     # counts[u]: arrangements of i values of A among j of B with U = u, built up over j.
-    table = [[(1,)] * (n_b + 1)]
+    table: list[list[tuple[int, ...]]] = [[(1,)] * (n_b + 1)]
     for i in range(1, n_a + 1):
-        row = [(1,)]
+        row: list[tuple[int, ...]] = [(1,)]
         for j in range(1, n_b + 1):
             # The largest value is A's (adds j to U) or B's.
             shorter_a, shorter_b = table[i - 1][j], row[j - 1]
@@ -192,10 +194,10 @@ def exact_rank_sum_p_values(n_a: int, n_b: int) -> tuple[float, ...]:
                 counts[u] += c
             row.append(tuple(counts))
         table.append(row)
-    counts = table[n_a][n_b]
-    total = sum(counts)
-    lower = np.cumsum(counts)
-    upper = np.cumsum(counts[::-1])[::-1]
+    final = table[n_a][n_b]
+    total = sum(final)
+    lower = np.cumsum(final)
+    upper = np.cumsum(final[::-1])[::-1]
     return tuple(
         min(1.0, 2 * float(min(lo, up)) / total) for lo, up in zip(lower, upper, strict=True)
     )
