@@ -54,7 +54,7 @@ def test_every_command_is_listed() -> None:
     parser = build_parser()
     (sub,) = [a for a in parser._actions if a.dest == "command"]
     assert list(sub.choices) == [
-        "describe", "draw", "terrain", "simulate", "evolve", "check-config", "aggregate",
+        "describe", "draw", "terrain", "simulate", "mjcf", "evolve", "check-config", "aggregate",
         "stats", "compare-paper", "figures", "render", "view",
     ]  # fmt: skip
     assert {argv.split()[0] for argvs in COMMANDS.values() for argv in argvs} == set(sub.choices)
