@@ -56,6 +56,7 @@ def main() -> None:
             {
                 "generation": g.generation,
                 "evaluations": g.evaluations,
+                "known": g.known,
                 "wall_s": round(g.wall_s, 4),
                 "evaluate_s": round(g.evaluate_s, 4),
                 "ea_s": round(g.wall_s - g.evaluate_s, 4),

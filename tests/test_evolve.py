@@ -4,6 +4,7 @@ best robot with `evomorph simulate`, and no linear actuator where a condition fo
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -20,13 +21,15 @@ import yaml
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
 from evomorph.cli import main
 from evomorph.errors import InputError
-from evomorph.evolution import EvolutionSettings, evolve
+from evomorph.evolution import EvolutionSettings, evolve, loop
+from evomorph.evolution.provenance import software
 
 OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
 MU, LAMBDA, GENERATIONS = 6, 3, 2
 
 
-def write_config(tmp_path: Path, generations: int = GENERATIONS) -> Path:
+def write_config(tmp_path: Path, generations: int = GENERATIONS, **evolution) -> Path:
+    """The tiny study; ``evolution``: other keys of its evolution section."""
     config = {
         "seeds": [1],
         "threads": 1,
@@ -35,6 +38,7 @@ def write_config(tmp_path: Path, generations: int = GENERATIONS) -> Path:
             "offspring_size": LAMBDA,
             "generations": generations,
             "initial_mutations": 10,
+            **evolution,
         },
         "simulation": {"seconds": 2.0},
         "terrains": {
@@ -410,13 +414,16 @@ class _Crash(RuntimeError):
     pass
 
 
+class _Outcome:
+    """A test-only outcome: valid above 3."""
+
+    def __init__(self, fitness):
+        self.fitness, self.valid, self.reason = fitness, fitness > 3, "small"
+
+
 def test_loop_resumes_exactly_after_a_crash_in_any_generation(tmp_path):
     """In-process variant with a test-only fitness: crash in generation k, resume, compare."""
-
-    class Outcome:
-        def __init__(self, fitness):
-            self.fitness, self.valid, self.reason = fitness, fitness > 3, "small"
-
+    Outcome = _Outcome
     calls = {"n": 0, "crash_at": None}
 
     def fitness(batch):
@@ -434,3 +441,105 @@ def test_loop_resumes_exactly_after_a_crash_in_any_generation(tmp_path):
         calls.update(n=0, crash_at=None)
         evolve(settings, fitness, tmp_path / f"crash{crash_at}")
         assert outputs(tmp_path / f"crash{crash_at}") == outputs(tmp_path / "whole")
+
+
+@pytest.mark.parametrize("bugs", [[], ["copy_parent_1"]])
+def test_the_evaluation_cache_changes_no_record(tmp_path, bugs):
+    """With the cache on, an individual whose body and brain equal an earlier one's is not
+    simulated again (its outcome is known), and the records are byte-identical to those of
+    the run that simulates every individual."""
+    runs, known = {}, {}
+    for cache in (True, False):
+        where = tmp_path / f"cache_{cache}"
+        where.mkdir()
+        config = write_config(
+            where,
+            generations=4,
+            population_size=8,
+            offspring_size=4,
+            reference_bugs=bugs,
+            evaluation_cache=cache,
+        )
+        assert evolve_cli(config, where / "run", condition="rough") == 0
+        runs[cache] = outputs(where / "run")
+        state = json.loads((where / "run" / "state" / "state.json").read_text())
+        known[cache] = state["evaluation_cache"]["known"]
+    assert known[False] == 0
+    assert known[True] > 0  # this run has individuals that repeat an earlier one
+    assert runs[True] == runs[False]
+
+
+def _robot_key(body, brain) -> tuple[str, str]:
+    """(body, brain) as evaluations.parquet records them."""
+    return (
+        json.dumps(body.to_dict(), separators=(",", ":")),
+        json.dumps(brain.to_dict(), separators=(",", ":")),
+    )
+
+
+def _crash_and_resume(tmp_path, *, resumed_software=None, monkeypatch=None):
+    """A copy_parent_1 run (mu 8, lambda 4, 10 generations) with a test-only fitness, cache off,
+    and the same run with the cache on, crashed in generation 5 and resumed (under
+    ``resumed_software`` if given). Returns (run directories off and on, robots simulated
+    before and after the crash, the resumed result)."""
+    settings = EvolutionSettings(
+        population_size=8,
+        offspring_size=4,
+        generations=10,
+        seed=11,
+        reference_bugs=("copy_parent_1",),
+    )
+    simulated: list[tuple[str, str]] = []
+    calls = {"n": 0, "crash_at": None}
+
+    def fitness(batch):
+        calls["n"] += 1
+        if calls["n"] == calls["crash_at"]:
+            raise _Crash
+        simulated.extend(_robot_key(b, w) for b, w in batch)
+        return [_Outcome(b.count() + 0.01 * sum(w.own)) for b, w in batch]
+
+    off = tmp_path / "off"
+    evolve(dataclasses.replace(settings, evaluation_cache=False), fitness, off)
+    assert len(simulated) == 8 + 4 * 10  # every individual simulated
+    simulated.clear()
+    calls.update(n=0, crash_at=6)
+    on = tmp_path / "on"
+    with pytest.raises(_Crash):
+        evolve(settings, fitness, on)
+    before = list(simulated)
+    simulated.clear()
+    calls.update(crash_at=None)
+    if resumed_software is not None:
+        monkeypatch.setattr(loop, "software", lambda: resumed_software)
+    result = evolve(settings, fitness, on)
+    return off, on, before, list(simulated), result
+
+
+def test_a_known_outcome_is_not_simulated_again_even_after_a_crash(tmp_path):
+    """The cache lives in the run's state: the resumed run rebuilds it from the evaluations
+    journal, so no robot is simulated twice, also across the crash."""
+    off, on, before, after, result = _crash_and_resume(tmp_path)
+    assert outputs(on) == outputs(off)
+    simulated = before + after
+    assert len(simulated) == len(set(simulated))
+    assert len(simulated) + result.known == 8 + 4 * 10
+    rows = pq.read_table(on / "evaluations.parquet").to_pylist()
+    born_after = [(r["body"], r["brain"]) for r in rows if r["generation"] >= 5]
+    # some individuals born after the crash repeat one simulated before it
+    assert set(born_after) & set(before)
+
+
+def test_outcomes_of_other_software_are_simulated_again(tmp_path, monkeypatch):
+    """A run resumed under other software does not take the outcomes that the earlier software
+    computed: a robot known from before the crash is simulated again."""
+    other = {**software(), "evomorph": "0.0.0-other"}
+    off, on, before, after, _ = _crash_and_resume(
+        tmp_path, resumed_software=other, monkeypatch=monkeypatch
+    )
+    for name in ("history.parquet", "evaluations.parquet", "best.json"):
+        assert (on / name).read_bytes() == (off / name).read_bytes()
+    assert set(after) & set(before)
+    assert len(after) == len(set(after))  # its own outcomes it does reuse
+    state = json.loads((on / "state" / "state.json").read_text())
+    assert state["evaluation_cache"]["software"] == other

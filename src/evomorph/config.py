@@ -371,6 +371,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             initial_mutations=ev["initial_mutations"],
             random_streams=ev["random_streams"],
             reference_bugs=tuple(ev["reference_bugs"]),
+            evaluation_cache=ev["evaluation_cache"],
         )
     except InputError as exc:
         raise _in_section("evolution", exc) from None

@@ -8,6 +8,17 @@ and keeps mu distinct survivors of the mu + lambda pool, each the winner of a bi
 tournament over the whole pool (a winner chosen already is drawn anew, as the reference
 does). Invalid individuals have fitness −inf. Nothing is re-evaluated.
 
+Evaluation is deterministic, so an individual whose body and brain equal those of an earlier
+individual of the run (the terrain and the simulation settings are the run's: its identity)
+takes that individual's outcome (fitness, valid, reason) instead of being simulated again:
+the evaluation cache (`EvolutionSettings.evaluation_cache`, on by default), keyed by a SHA-256
+of the run's identity and the body and brain JSON that the evaluations journal records. It
+lives in the run's state: a resumed run rebuilds it from the evaluations journal, from the
+first individual that this software evaluated (a run resumed under other software, see
+`evomorph.evolution.provenance`, simulates again what the earlier software simulated). The
+records are byte-identical with the cache on and off; the number of known outcomes goes to the
+log and to the state file (``evaluation_cache``), never into the records.
+
 Two random streams, both derived from the condition and the seed (or the seed alone:
 `EvolutionSettings.random_state`) and saved in the state file: one for neat-python (the
 global `random` module, swapped in by `neat_random`), one for selection.
@@ -26,6 +37,7 @@ recorded SHA-256) before it computes anything.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import math
@@ -47,7 +59,13 @@ from evomorph.evolution.provenance import Software, software
 from evomorph.evolution.records import EVALUATIONS_SCHEMA, HISTORY_SCHEMA, Journal, write_parquet
 from evomorph.evolution.selection import select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
-from evomorph.evolution.state import load_state, new_state_header, restart_hint, write_state
+from evomorph.evolution.state import (
+    fingerprint,
+    load_state,
+    new_state_header,
+    restart_hint,
+    write_state,
+)
 from evomorph.files import exclusive_lock, remove_temporaries, write_text_atomic
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
@@ -76,6 +94,13 @@ class Outcome(Protocol):
 #: Evaluates a batch of (body, brain) pairs, results in input order.
 BatchEvaluate = Callable[[Sequence[tuple[BodyNode, CpgWeights]]], Sequence[Outcome]]
 
+#: What the run records of an evaluation: (fitness, valid, reason).
+Known = tuple[float, bool, str]
+
+
+def _compact(data: Any) -> str:
+    return json.dumps(data, separators=(",", ":"))
+
 
 @dataclass(kw_only=True)
 class Individual:
@@ -94,6 +119,13 @@ class Individual:
     valid: bool = False
     reason: str = ""
     _state_json: str | None = field(default=None, repr=False, compare=False)
+    _robot_json: tuple[str, str] | None = field(default=None, repr=False, compare=False)
+
+    def robot_json(self) -> tuple[str, str]:
+        """(body JSON, brain JSON) as the evaluations journal records them, computed once."""
+        if self._robot_json is None:
+            self._robot_json = (_compact(self.body.to_dict()), _compact(self.brain.to_dict()))
+        return self._robot_json
 
     def state_json(self) -> str:
         """`to_dict` as JSON, computed once (an individual does not change once evaluated)."""
@@ -115,8 +147,7 @@ class Individual:
             self.valid,
             self.reason,
             *self.morphology(),
-            json.dumps(self.body.to_dict(), separators=(",", ":")),
-            json.dumps(self.brain.to_dict(), separators=(",", ":")),
+            *self.robot_json(),
         ]
 
     def history_row(self, generation: int) -> list[Any]:
@@ -154,6 +185,8 @@ class GenerationStats:
 
     generation: int
     evaluations: int
+    #: Of those, outcomes known from an earlier individual of the run (not simulated).
+    known: int
     wall_s: float
     evaluate_s: float
     best_fitness: float
@@ -172,6 +205,8 @@ class EvolutionResult:
     population: list[Individual]
     resumed_from: int | None
     generations: list[GenerationStats] = field(default_factory=list)
+    #: Evaluations of the whole run (resumed or not) whose outcome the evaluation cache knew.
+    known: int = 0
 
 
 def _hms(seconds: float) -> str:
@@ -214,6 +249,12 @@ class _Run:
         #: it, resumed it, wrote its outputs), in order: recorded, never part of the identity.
         self.software = software()
         self.software_history: list[Software] = [self.software]
+        #: The evaluation cache: outcome by `_key`, of individuals from id ``cache_from``
+        #: on (those that this software evaluated); ``known``: the run's cache hits.
+        self.cache: dict[bytes, Known] = {}
+        self.cache_from = 0
+        self.known = 0
+        self._key_prefix = fingerprint(self.identity).encode() + b"\n"
 
     # -- individuals ----------------------------------------------------------------------
 
@@ -283,22 +324,47 @@ class _Run:
         self.neat_state = after[0]
         return out
 
-    def _evaluate(self, batch: list[Individual]) -> float:
+    def _key(self, body_json: str, brain_json: str) -> bytes:
+        """The evaluation cache's key: SHA-256 of the run's identity (terrain, simulation
+        settings, ...) and the body and brain JSON."""
+        text = f"{body_json}\n{brain_json}".encode()
+        return hashlib.sha256(self._key_prefix + text).digest()
+
+    def _evaluate(self, batch: list[Individual]) -> tuple[float, int]:
+        """Evaluate ``batch``, each distinct (body, brain) not in the cache once: (seconds
+        taken, outcomes the cache knew)."""
         start = time.perf_counter()
-        results = self.evaluate([(ind.body, ind.brain) for ind in batch])
+        use_cache = self.settings.evaluation_cache
+        keys = [self._key(*ind.robot_json()) for ind in batch] if use_cache else []
+        first: dict[bytes, int] = {}  # key -> position in batch of its one simulation
+        for i, key in enumerate(keys):
+            if key not in self.cache and key not in first:
+                first[key] = i
+        todo = list(first.values()) if use_cache else list(range(len(batch)))
+        results = self.evaluate([(batch[i].body, batch[i].brain) for i in todo]) if todo else []
         elapsed = time.perf_counter() - start
-        if len(results) != len(batch):
-            raise RuntimeError(f"the evaluator returned {len(results)} results for {len(batch)}")
-        for ind, res in zip(batch, results, strict=True):
+        if len(results) != len(todo):
+            raise RuntimeError(f"the evaluator returned {len(results)} results for {len(todo)}")
+        simulated: dict[int, Known] = {}
+        for i, res in zip(todo, results, strict=True):
             f = float(res.fitness)
-            ind.valid = bool(res.valid) and not math.isnan(f)
-            ind.fitness = f if ind.valid else -math.inf
-            ind.reason = str(res.reason or "")
+            valid = bool(res.valid) and not math.isnan(f)
+            simulated[i] = (f if valid else -math.inf, valid, str(res.reason or ""))
+        for i, ind in enumerate(batch):
+            if i in simulated:
+                outcome = simulated[i]
+                if use_cache:
+                    self.cache[keys[i]] = outcome
+            else:
+                outcome = self.cache[keys[i]]
+            ind.fitness, ind.valid, ind.reason = outcome
             if not ind.valid:
                 log.info("individual %d is invalid: %s", ind.id, ind.reason or "NaN fitness")
             if self.best_ever is None or ind.fitness > self.best_ever.fitness:
                 self.best_ever = ind
-        return elapsed
+        known = len(batch) - len(todo)
+        self.known += known
+        return elapsed, known
 
     # -- state ----------------------------------------------------------------------------
 
@@ -330,6 +396,11 @@ class _Run:
                 "brain": self.brain_space.tracker_state(),
             },
             "journals": self._journal_records(),
+            "evaluation_cache": {
+                "software": self.software,
+                "from_id": self.cache_from,
+                "known": self.known,
+            },
         }
         text = json.dumps(head, allow_nan=True, separators=(",", ":"))
         population = ",".join(ind.state_json() for ind in self.population)
@@ -402,7 +473,39 @@ class _Run:
             raise InputError(
                 f"{self.state_path}: the population has the wrong size; {self.recovery}"
             )
+        self._restore_cache(state.get("evaluation_cache"))
         return self.generation
+
+    def _restore_cache(self, recorded: Any) -> None:
+        """The evaluation cache of the state's record (``None``: a state file from before
+        the cache): rebuilt from the evaluations journal when the same software filled it,
+        else started afresh at the next individual."""
+        self.cache_from = self.next_id
+        if recorded is None:
+            return
+        try:
+            self.known = int(recorded["known"])
+            same = recorded["software"] == self.software
+            if same:
+                self.cache_from = int(recorded["from_id"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(
+                f"{self.state_path}: the state file is corrupt ({exc!r}); {self.recovery}"
+            ) from None
+        if not same:
+            log.info(
+                "evaluation cache: the outcomes of individuals 0 ... %d were computed by other "
+                "software; they are simulated again where they recur",
+                self.next_id - 1,
+            )
+        elif self.settings.evaluation_cache:
+            names = EVALUATIONS_SCHEMA.names
+            at = [names.index(n) for n in ("id", "fitness", "valid", "reason", "body", "brain")]
+            for key, fitness, valid, reason, body, brain in (
+                [row[i] for i in at] for row in self.evaluations.rows()
+            ):
+                if key >= self.cache_from:
+                    self.cache[self._key(body, brain)] = (float(fitness), valid, reason)
 
     def _restore_software(self, recorded: Any) -> None:
         """The software history of the state (a state file from before it was recorded has
@@ -458,7 +561,7 @@ class _Run:
         rate = stats.evaluations / stats.wall_s if stats.wall_s > 0 else math.inf
         log.info(
             "generation %d/%d: best %.4f mean %.4f | mean size %.2f | LA %d (%.2f per robot) | "
-            "%.1f evaluations/s | EA overhead %.1f%% | ETA %s",
+            "%.1f evaluations/s, %d of %d known | EA overhead %.1f%% | ETA %s",
             stats.generation,
             total,
             stats.best_fitness,
@@ -467,17 +570,22 @@ class _Run:
             sum(las),
             sum(las) / len(las),
             rate,
+            stats.known,
+            stats.evaluations,
             100.0 * (stats.wall_s - stats.evaluate_s) / stats.evaluate_s
             if stats.evaluate_s > 0
             else 0.0,
             _hms(eta),
         )
 
-    def _stats(self, generation: int, n: int, wall: float, evaluate: float) -> GenerationStats:
+    def _stats(
+        self, generation: int, n: int, known: int, wall: float, evaluate: float
+    ) -> GenerationStats:
         finite = [i.fitness for i in self.population if math.isfinite(i.fitness)]
         return GenerationStats(
             generation=generation,
             evaluations=n,
+            known=known,
             wall_s=wall,
             evaluate_s=evaluate,
             best_fitness=max(finite) if finite else -math.inf,
@@ -499,17 +607,17 @@ class _Run:
         if self.generation < 0:
             t0 = time.perf_counter()
             born = self._initial()
-            t_eval = self._evaluate(born)
+            t_eval, known = self._evaluate(born)
             self.population = born
             self.generation = 0
             self._commit(born)
-            stats.append(self._stats(0, len(born), time.perf_counter() - t0, t_eval))
+            stats.append(self._stats(0, len(born), known, time.perf_counter() - t0, t_eval))
             self._log(stats[-1], started, len(stats))
         while self.generation < self.settings.generations:
             t0 = time.perf_counter()
             generation = self.generation + 1
             born = self._offspring(generation)
-            t_eval = self._evaluate(born)
+            t_eval, known = self._evaluate(born)
             pool = self.population + born
             chosen = select_survivors(
                 [ind.fitness for ind in pool], self.settings.population_size, self.selection
@@ -517,9 +625,11 @@ class _Run:
             self.population = sorted((pool[i] for i in chosen), key=lambda ind: ind.id)
             self.generation = generation
             self._commit(born)
-            stats.append(self._stats(generation, len(born), time.perf_counter() - t0, t_eval))
+            wall = time.perf_counter() - t0
+            stats.append(self._stats(generation, len(born), known, wall, t_eval))
             self._log(stats[-1], started, len(stats))
         self.finish()
+        self._log_cache()
         assert self.best_ever is not None
         return EvolutionResult(
             out_dir=self.out_dir,
@@ -528,6 +638,19 @@ class _Run:
             population=list(self.population),
             resumed_from=resumed,
             generations=stats,
+            known=self.known,
+        )
+
+    def _log_cache(self) -> None:
+        total = self.next_id
+        state = "on" if self.settings.evaluation_cache else "off"
+        log.info(
+            "evaluation cache (%s): %d of the run's %d evaluations (%.1f%%) had a known outcome "
+            "and were not simulated",
+            state,
+            self.known,
+            total,
+            100.0 * self.known / total if total else 0.0,
         )
 
 

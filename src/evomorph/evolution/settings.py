@@ -43,7 +43,10 @@ class EASettings:
     size mu, offspring lambda, generations, initial mutations of a genome, how the runs' random
     streams are seeded (``random_streams``: independent or common, see
     `EvolutionSettings.random_state`), the reference code's bugs to reproduce
-    (``reference_bugs``: names of `REFERENCE_BUGS`, stored sorted) and the CPPN operators.
+    (``reference_bugs``: names of `REFERENCE_BUGS`, stored sorted), the CPPN operators, and
+    ``evaluation_cache``: whether an individual whose body and brain equal an earlier one's
+    of the run takes that one's outcome instead of being simulated again (the records are the
+    same either way, so it is not part of a run's `EvolutionSettings.identity`).
     A study config's ``evolution`` section; `for_run` gives the settings of one run."""
 
     population_size: int
@@ -53,8 +56,13 @@ class EASettings:
     reference_bugs: tuple[str, ...] = ()
     initial_mutations: int = 10
     operators: CppnOperators = field(default_factory=CppnOperators)
+    evaluation_cache: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.evaluation_cache, bool):
+            raise InputError(
+                f"evolution evaluation_cache must be true or false, got {self.evaluation_cache!r}"
+            )
         for name in ("population_size", "offspring_size", "generations", "initial_mutations"):
             limits.check(f"evolution.{name}", getattr(self, name), f"evolution.{name}")
         if isinstance(self.reference_bugs, str) or not all(
@@ -130,7 +138,8 @@ class EvolutionSettings(EASettings):
         return random.Random(int.from_bytes(digest, "big")).getstate()
 
     def identity(self) -> dict[str, object]:
-        """Everything that determines the run's results, as JSON-ready data."""
+        """Everything that determines the run's results, as JSON-ready data (not
+        ``evaluation_cache``: the results are the same with it on or off)."""
         ops = self.operators
         return {
             "population_size": self.population_size,

@@ -174,6 +174,12 @@ properties:
         minimum: 0
         maximum: 1000
         default: 10
+      evaluation_cache:
+        description: >-
+          an individual whose body and brain equal an earlier one's of the run takes its
+          outcome instead of being simulated again; the records are the same either way
+        type: boolean
+        default: true
       random_streams:
         description: >-
           independent: each run's random streams come from (condition, seed); common: from
