@@ -15,7 +15,9 @@ seconds on a shared host) hits both alike. A robot's CPU time is its best over t
 
 Robots: ``--robots DIR``, every ``*.json`` robot file in DIR (sorted by name; keys other than
 ``body`` and ``brain``, e.g. ``id`` or ``fitness`` of an evolved individual, are ignored), or by
-default the 20 fixed robots of bench/evaluator.py; ``--count N`` takes the first N. Terrains:
+default the 20 fixed robots of bench/evaluator.py; ``--count N`` takes the first N. A DIR with
+a ``manifest.json`` (bench/evolved_set.py's evolved set, e.g. bench/robots/evolved) gives each
+robot its condition's terrain: each is evaluated on that terrain only. Terrains:
 ``plain``; ``rough``, the reference hills mesh (the configs' rough terrain); ``procedural``, the
 procedural field (seed 1, 8 × 8 m), as in bench/evaluator.py.
 
@@ -117,16 +119,31 @@ class Worker:
         self.proc.wait()
 
 
+def own_terrains(directory: Path | None) -> dict[str, str]:
+    """Robot file name → the terrain (plain, rough) of its condition, from ``directory``'s
+    ``manifest.json`` (bench/evolved_set.py); empty without one."""
+    if directory is None or not (directory / "manifest.json").is_file():
+        return {}
+    manifest = json.loads((directory / "manifest.json").read_text())
+    kinds = {"plain": "plain", "reference": "rough"}
+    conditions = manifest["conditions"]
+    return {
+        r["file"]: kinds[conditions[r["condition"]]["terrain"]["kind"]] for r in manifest["robots"]
+    }
+
+
 def robot_set(directory: Path | None, count: int | None) -> list[dict[str, Any]]:
-    """Robot JSON ({"body", "brain"}) of the robot files in ``directory`` (sorted by name), or
-    of bench/evaluator.py's fixed robots; the first ``count``."""
+    """Robot JSON ({"body", "brain"}, and "terrain" where the set's manifest gives the robot's
+    own) of the robot files in ``directory`` (sorted by name), or of bench/evaluator.py's
+    fixed robots; the first ``count``."""
     if directory is None:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from evaluator import bench_robots
 
         robots = [r.to_dict() for r in bench_robots()]
     else:
-        files = sorted(directory.glob("*.json"))
+        own = own_terrains(directory)
+        files = sorted(p for p in directory.glob("*.json") if p.name != "manifest.json")
         if not files:
             raise SystemExit(f"--robots {directory}: no *.json robot files there")
         robots = []
@@ -134,7 +151,10 @@ def robot_set(directory: Path | None, count: int | None) -> list[dict[str, Any]]
             data = json.loads(path.read_text())
             if not isinstance(data, dict) or not {"body", "brain"} <= set(data):
                 raise SystemExit(f"{path}: not a robot file (an object with body and brain)")
-            robots.append({"body": data["body"], "brain": data["brain"]})
+            robot = {"body": data["body"], "brain": data["brain"]}
+            if path.name in own:
+                robot["terrain"] = own[path.name]
+            robots.append(robot)
     return robots[:count] if count is not None else robots
 
 
@@ -151,7 +171,9 @@ def compare(
     other: Path, robots: list[dict[str, Any]], terrains: list[str], repeats: int, seconds: float
 ) -> dict[str, Any]:
     """Per terrain: CPU s per evaluation of this checkout and of ``other``, and their ratio."""
-    setup = {"robots": robots, "terrains": terrains, "seconds": seconds}
+    bodies = [{"body": r["body"], "brain": r["brain"]} for r in robots]
+    setup = {"robots": bodies, "terrains": terrains, "seconds": seconds}
+    on = {t: [i for i, r in enumerate(robots) if r.get("terrain", t) == t] for t in terrains}
     with tempfile.TemporaryDirectory() as cwd:
         workers = {"this": Worker(ROOT, setup, Path(cwd)), "other": Worker(other, setup, Path(cwd))}
         try:
@@ -160,7 +182,7 @@ def compare(
             step = 0
             for _ in range(repeats):
                 for terrain in terrains:
-                    for i in range(len(robots)):
+                    for i in on[terrain]:
                         order = ("this", "other") if step % 2 == 0 else ("other", "this")
                         step += 1
                         for side in order:
@@ -172,11 +194,14 @@ def compare(
             for w in workers.values():
                 w.close()
     out: dict[str, Any] = {"mujoco": {k: w.info["mujoco"] for k, w in workers.items()}}
-    n = len(robots)
     for terrain in terrains:
-        this = [best["this", terrain, i] for i in range(n)]
-        that = [best["other", terrain, i] for i in range(n)]
+        n = len(on[terrain])
+        if not n:
+            continue
+        this = [best["this", terrain, i] for i in on[terrain]]
+        that = [best["other", terrain, i] for i in on[terrain]]
         out[terrain] = {
+            "robots": n,
             "this_cpu_s_per_eval": round(sum(this) / n, 4),
             "other_cpu_s_per_eval": round(sum(that) / n, 4),
             "ratio": round(sum(that) / sum(this), 3),
@@ -184,7 +209,7 @@ def compare(
                 statistics.median(b / a for a, b in zip(this, that, strict=True)), 3
             ),
             "same_fitness": sum(
-                fitness["this", terrain, i] == fitness["other", terrain, i] for i in range(n)
+                fitness["this", terrain, i] == fitness["other", terrain, i] for i in on[terrain]
             ),
         }
     return out
@@ -226,13 +251,13 @@ def main() -> None:
         **result,
     }
     if not args.json:
-        for terrain in args.terrains:
+        for terrain in (t for t in args.terrains if t in out):
             t = out[terrain]
             print(
                 f"{terrain}: this {t['this_cpu_s_per_eval']:.4f} CPU s/eval, {commit} "
                 f"{t['other_cpu_s_per_eval']:.4f}: ratio {t['ratio']:.3f} (median robot "
                 f"{t['median_robot_ratio']:.3f}; same fitness on {t['same_fitness']} of "
-                f"{len(robots)})"
+                f"{t['robots']})"
             )
     print(json.dumps(out))
 

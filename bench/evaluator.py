@@ -1,8 +1,10 @@
 """Evaluator throughput (docs/method.md §4): 20 fixed robots (10 modules, hinges and linear
-actuators mixed), 30 s each, on plain and on rough terrain.
+actuators mixed), 30 s each, on plain and on rough terrain, and the robots the study evolves
+(``--evolved DIR``, default bench/robots/evolved: bench/evolved_set.py's set, each robot on its
+own condition's terrain).
 
     python bench/evaluator.py [--json] [--repeats 5] [--robots 20]
-                              [--terrains plain rough procedural]
+                              [--terrains plain rough procedural] [--evolved DIR | --no-evolved]
 
 Terrains: ``plain``; ``rough``, the configs' rough terrain (the reference study's hills mesh,
 kind ``reference``); ``procedural``, the procedural field (kind ``rough``, seed 1, 8 × 8 m).
@@ -17,10 +19,13 @@ threads (model compile, CPG, control loop, scoring: everything) and bare
   follows at once;
 * ``two_process_probe``: throughput per process of two busy processes relative to one (≈1 on
   two free cores; lower when the host takes the second core, which caps any scaling);
-* ``paper_study_hours``: 906,000 evaluations split 2:1 plain:rough at the 2-worker rates
-  (only when plain and rough are both measured);
-  ``paper_study_hours_2_free_cores``: the same from the 1-worker CPU time per evaluation,
-  assuming two free cores (what the study costs when nothing else runs);
+* ``evolved_T_*``: the same figures for the evolved set's robots of terrain T (plain: the plain
+  conditions' robots on plain ground; rough: the rough conditions' on the hills);
+* ``paper_study_hours``: the paper's 906,000 evaluations split 1:1 plain:rough (its four
+  conditions: two on each terrain) at the evolved set's 2-worker rates;
+  ``paper_study_hours_2_free_cores``: the same from its 1-worker CPU time per evaluation,
+  assuming two free cores (what the study costs when nothing else runs); ``fixed_set_*``: both
+  from the fixed set instead;
 * ``T_cpu_s_per_eval_1``, ``T_cpu_ratio_to_raw``: CPU-time versions, and the load average, so
   that a run on a busy machine can be recognised;
 * ``mujoco_timers_off``: whether MuJoCo's profiling timers were off (`evomorph.sim.timers`), for
@@ -40,6 +45,7 @@ import json
 import multiprocessing as mp
 import os
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -47,8 +53,8 @@ import numpy as np
 from evomorph.body.grid import place
 from evomorph.body.modules import ModuleType
 from evomorph.brain.weights import CpgWeights
-from evomorph.robot import Robot
-from evomorph.sim.evaluator import Evaluator, SimulationSettings, prepare
+from evomorph.robot import Robot, robot_from_dict
+from evomorph.sim.evaluator import Evaluator, SimulationSettings, VelocityServo, prepare
 from evomorph.sim.random_bodies import random_body
 from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
 from evomorph.sim.timers import python_callbacks_set, timers_off
@@ -72,6 +78,19 @@ def bench_robots(n: int = 20, *, seed: int = SEED) -> list[Robot]:
         kinds = {m.type for m in body.actuators}
         if {ModuleType.HINGE, ModuleType.LINEAR_ACTUATOR} <= kinds:
             robots.append(Robot(tree, CpgWeights.random(body, rng)))
+    return robots
+
+
+def evolved_robots(directory: Path) -> dict[str, list[Robot]]:
+    """The evolved set's robots by terrain (plain, rough), from its ``manifest.json``."""
+    manifest = json.loads((directory / "manifest.json").read_text())
+    kinds = {"plain": "plain", "reference": "rough"}
+    robots: dict[str, list[Robot]] = {}
+    for entry in manifest["robots"]:
+        condition = manifest["conditions"][entry["condition"]]
+        data = json.loads((directory / entry["file"]).read_text())
+        robot = robot_from_dict({"body": data["body"], "brain": data["brain"]})
+        robots.setdefault(kinds[condition["terrain"]["kind"]], []).append(robot)
     return robots
 
 
@@ -107,7 +126,7 @@ def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float
                     t0, c0 = clock(), cpu()
                     mujoco.mj_step(prepared.model, data, settings.total_steps)
                     t1, c1 = clock(), cpu()
-                    used["controlled"] += _controlled_cpu_s(prepared, per_tick)
+                    used["controlled"] += _controlled_cpu_s(prepared, settings, per_tick)
                 wall["raw"] += t1 - t0
                 used["raw"] += c1 - c0
             t0 = clock()
@@ -125,16 +144,21 @@ def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float
     return best
 
 
-def _controlled_cpu_s(prepared, per_tick: int) -> float:
+def _controlled_cpu_s(prepared, settings, per_tick: int) -> float:
     """Diagnostic: CPU time (s) of the model driven by its precomputed (unsteered) CPG controls
-    from a minimal loop, one ``mj_step(m, d, per_tick)`` per tick: the physics of a moving
-    robot, without the evaluator's compile, sampling, steering and scoring."""
+    from a minimal loop, one ``mj_step(m, d, per_tick)`` per tick (the velocity servo's command
+    set at each): the physics of a moving robot, without the evaluator's compile, sampling,
+    steering and scoring."""
     model = prepared.model
     data = mujoco.MjData(model)
-    ctrl = data.ctrl
+    servo = VelocityServo(prepared.info, settings) if prepared.info.velocity_servo else None
+    ctrl, qpos, qvel = data.ctrl, data.qpos, data.qvel
     c0 = time.thread_time()
     for row in prepared.base:
-        ctrl[:] = row
+        if servo is None:
+            ctrl[:] = row
+        else:
+            servo.command(row, qpos, qvel)
         mujoco.mj_step(model, data, per_tick)
     return time.thread_time() - c0
 
@@ -168,6 +192,16 @@ def main() -> None:
     parser.add_argument(
         "--terrains", nargs="+", choices=TERRAINS, default=list(TERRAINS), metavar="T"
     )
+    parser.add_argument(
+        "--evolved",
+        type=Path,
+        default=Path(__file__).resolve().parent / "robots" / "evolved",
+        metavar="DIR",
+        help="the evolved robot set (bench/evolved_set.py)",
+    )
+    parser.add_argument(
+        "--no-evolved", dest="evolved", action="store_const", const=None, help="the fixed set only"
+    )
     args = parser.parse_args()
     settings = SimulationSettings(seconds=args.seconds)
     robots = bench_robots(args.robots)
@@ -185,35 +219,36 @@ def main() -> None:
     }
     # as in the evaluator and in raw stepping (off unless a callback was set from Python)
     out["mujoco_timers_off"] = not python_callbacks_set()
-    for name in args.terrains:
+    evolved = {} if args.evolved is None else evolved_robots(args.evolved)
+    sets = [(name, name, robots) for name in args.terrains]
+    sets += [(f"evolved_{name}", name, evolved[name]) for name in args.terrains if name in evolved]
+    out["evolved_robots"] = {name: len(robots) for name, robots in evolved.items()}
+    for label, name, chosen in sets:
         terrain = TERRAINS[name]()
-        rates = _evaluator_rates(terrain, settings, robots, args.repeats)
+        rates = _evaluator_rates(terrain, settings, chosen, args.repeats)
         one, two, one_cpu = rates["one"], rates["two"], rates["one_cpu"]
         raw, raw_cpu = rates["raw"], rates["raw_cpu"]
         controlled_cpu = rates["controlled_cpu"]
-        out[f"{name}_evals_per_s_1"] = round(one, 3)
-        out[f"{name}_evals_per_s_2"] = round(two, 3)
-        out[f"{name}_raw_evals_per_s_1"] = round(raw, 3)
-        out[f"{name}_ratio_to_raw"] = round(one / raw, 3)
-        out[f"{name}_scaling"] = round(two / one, 3)
+        out[f"{label}_evals_per_s_1"] = round(one, 3)
+        out[f"{label}_evals_per_s_2"] = round(two, 3)
+        out[f"{label}_raw_evals_per_s_1"] = round(raw, 3)
+        out[f"{label}_ratio_to_raw"] = round(one / raw, 3)
+        out[f"{label}_scaling"] = round(two / one, 3)
         # CPU-time views (less sensitive to other load on the machine)
-        out[f"{name}_cpu_s_per_eval_1"] = round(1.0 / one_cpu, 4)
-        out[f"{name}_cpu_ratio_to_raw"] = round(one_cpu / raw_cpu, 3)
-        out[f"{name}_cpu_ratio_to_raw_controlled"] = round(one_cpu / controlled_cpu, 3)
+        out[f"{label}_cpu_s_per_eval_1"] = round(1.0 / one_cpu, 4)
+        out[f"{label}_cpu_ratio_to_raw"] = round(one_cpu / raw_cpu, 3)
+        out[f"{label}_cpu_ratio_to_raw_controlled"] = round(one_cpu / controlled_cpu, 3)
         if not args.json:
-            print(f"{name}: {one:.2f} evals/s (1 worker), {two:.2f} (2), raw {raw:.2f}")
-    if {"plain", "rough"} <= set(args.terrains):
-        plain_share = PAPER_EVALUATIONS * 2 / 3
-        rough_share = PAPER_EVALUATIONS / 3
-        seconds = (
-            plain_share / out["plain_evals_per_s_2"] + rough_share / out["rough_evals_per_s_2"]
-        )
-        out["paper_study_hours"] = round(seconds / 3600, 2)
-        ideal = (
-            plain_share * out["plain_cpu_s_per_eval_1"]
-            + rough_share * out["rough_cpu_s_per_eval_1"]
-        )
-        out["paper_study_hours_2_free_cores"] = round(ideal / 2 / 3600, 2)
+            print(f"{label}: {one:.2f} evals/s (1 worker), {two:.2f} (2), raw {raw:.2f}")
+    for prefix, key in (("", "evolved_"), ("fixed_set_", "")):
+        if all(f"{key}{t}_evals_per_s_2" in out for t in ("plain", "rough")):
+            half = PAPER_EVALUATIONS / 2
+            rates = [out[f"{key}{t}_evals_per_s_2"] for t in ("plain", "rough")]
+            out[f"{prefix}paper_study_hours"] = round(sum(half / r for r in rates) / 3600, 2)
+            cpu = [out[f"{key}{t}_cpu_s_per_eval_1"] for t in ("plain", "rough")]
+            out[f"{prefix}paper_study_hours_2_free_cores"] = round(
+                sum(half * c for c in cpu) / 2 / 3600, 2
+            )
     out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     print(json.dumps(out))
 

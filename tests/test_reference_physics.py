@@ -178,11 +178,11 @@ def _one_hinge(reference: ReferenceSwitches, *, load_nm: float, target_rad: floa
     model.opt.gravity[:] = 0.0
     data = mujoco.MjData(model)
     settings = SimulationSettings(catalogue=catalogue, reference=reference)
-    from evomorph.sim.evaluator import _VelocityServo
+    from evomorph.sim.evaluator import VelocityServo
 
     dof = int(model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "j1")])
     if reference.on("velocity_servo"):
-        _VelocityServo(info, settings).command(np.array([target_rad]), data.qpos, data.qvel)
+        VelocityServo(info, settings).command(np.array([target_rad]), data.qpos, data.qvel)
     else:
         data.ctrl[0] = target_rad
     speeds = []
@@ -199,9 +199,9 @@ def test_the_velocity_servo_commands_the_references_law() -> None:
     body = place(parse_body({"type": "core", "children": {"front": {"type": "hinge"}}}))
     model, info = build_model(body, plain_terrain(), reference=ALL)
     data = mujoco.MjData(model)
-    from evomorph.sim.evaluator import _VelocityServo
+    from evomorph.sim.evaluator import VelocityServo
 
-    servo = _VelocityServo(info, SimulationSettings(reference=ALL))
+    servo = VelocityServo(info, SimulationSettings(reference=ALL))
     motor = int(info.motor_dof_adr[0])
     for target, expected in ((0.5, 3.6), (0.7, 5.04), (0.75, 5.236), (-0.75, -5.236)):
         servo.command(np.array([target]), data.qpos, data.qvel)

@@ -63,7 +63,7 @@ TARGET_DISTANCE_M = 10.0
 #: A core farther than this (m) from the origin, or this far below the terrain, has exploded.
 EXPLODED_M = 100.0
 #: The reference servo's proportional gain on the position error, and its clamp (rad or m)
-#: of gain × error before dividing by the control period (`_VelocityServo`).
+#: of gain × error before dividing by the control period (`VelocityServo`).
 SERVO_GAIN = 0.9
 SERVO_STEP_LIMIT = 1.0
 
@@ -366,7 +366,7 @@ def run_episode(
     pose = qpos[a : a + 7]  # views into the MjData buffers, made once
     position = qpos[a : a + 3]
     base_rows, left_rows, right_rows = list(base), list(left), list(right)
-    servo = _VelocityServo(info, settings) if info.velocity_servo else None
+    servo = VelocityServo(info, settings) if info.velocity_servo else None
     target = ctrl if servo is None else np.empty(base.shape[1])
     for nstep, tick, sample, frame, t in zip(
         schedule.nstep,
@@ -398,7 +398,7 @@ def run_episode(
     return _score(data, traj, settings)
 
 
-class _VelocityServo:
+class VelocityServo:
     """The reference's servo law (`evomorph.reference`, ``velocity_servo``): at each control
     update, the velocity that would close ``SERVO_GAIN`` of the position error within one
     control period, v = clamp(clamp(gain·(target − q), ±1) / Δt, ±max speed) (rad/s or m/s),
