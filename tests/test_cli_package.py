@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = {
     "evomorph.cli.body": ["describe b.json", "draw b.json o.png"],
     "evomorph.cli.terrain": ["terrain --kind plain t.npz"],
-    "evomorph.cli.simulate": ["simulate r.json"],
+    "evomorph.cli.simulate": ["simulate r.json", "mjcf r.json"],
     "evomorph.cli.evolve": ["evolve --config c --condition a --seed 1 --out d"],
     "evomorph.cli.check_config": ["check-config c.yaml"],
     "evomorph.cli.analysis": [
