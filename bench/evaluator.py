@@ -48,7 +48,7 @@ from evomorph.body.grid import place
 from evomorph.body.modules import ModuleType
 from evomorph.brain.weights import CpgWeights
 from evomorph.robot import Robot
-from evomorph.sim.evaluator import Evaluator, SimulationSettings, prepare
+from evomorph.sim.evaluator import Evaluator, SimulationSettings, _VelocityServo, prepare
 from evomorph.sim.random_bodies import random_body
 from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
 from evomorph.sim.timers import python_callbacks_set, timers_off
@@ -107,7 +107,7 @@ def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float
                     t0, c0 = clock(), cpu()
                     mujoco.mj_step(prepared.model, data, settings.total_steps)
                     t1, c1 = clock(), cpu()
-                    used["controlled"] += _controlled_cpu_s(prepared, per_tick)
+                    used["controlled"] += _controlled_cpu_s(prepared, settings, per_tick)
                 wall["raw"] += t1 - t0
                 used["raw"] += c1 - c0
             t0 = clock()
@@ -125,16 +125,21 @@ def _evaluator_rates(terrain, settings, robots, repeats: int) -> dict[str, float
     return best
 
 
-def _controlled_cpu_s(prepared, per_tick: int) -> float:
+def _controlled_cpu_s(prepared, settings, per_tick: int) -> float:
     """Diagnostic: CPU time (s) of the model driven by its precomputed (unsteered) CPG controls
     from a minimal loop, one ``mj_step(m, d, per_tick)`` per tick: the physics of a moving
-    robot, without the evaluator's compile, sampling, steering and scoring."""
+    robot, without the evaluator's compile, sampling, steering and scoring. With the
+    reference's velocity servo (no MuJoCo actuators) the controls are the servo's targets."""
     model = prepared.model
     data = mujoco.MjData(model)
     ctrl = data.ctrl
+    servo = _VelocityServo(prepared.info, settings) if prepared.info.velocity_servo else None
     c0 = time.thread_time()
     for row in prepared.base:
-        ctrl[:] = row
+        if servo is None:
+            ctrl[:] = row
+        else:
+            servo.command(row, data.qpos, data.qvel)
         mujoco.mj_step(model, data, per_tick)
     return time.thread_time() - c0
 
