@@ -35,6 +35,11 @@ simulation:
   target_angle_deg: 60.0
   steering: true
   fitness_cap: 50.0
+  # The reference had no validity rule: flagged evaluations keep their fitness, and
+  # evaluations.parquet's column flagged says which the rule would have made invalid.
+  validity:
+    enabled: false
+    max_penetration_m: 0.02
 
 terrains:
   plain:

@@ -45,6 +45,28 @@ except ImportError:  # 41acd96: no switches
     MJCF_OPTIONS = {}
     CONFIG_REFERENCE = {}
 
+#: The physics diagnostics columns that evaluations.parquet has gained since 41acd96
+#: (`evomorph.sim.diagnostics.COLUMNS`): the comparison leaves them out, and the file written
+#: again without them with the records' Parquet options is byte for byte the earlier one.
+DIAGNOSTICS = (
+    "flagged",
+    "warnings",
+    "start_penetration_m",
+    "terrain_penetration_m",
+    "self_penetration_m",
+    "peak_hinge_speed_rad_s",
+    "peak_la_speed_m_s",
+    "peak_core_speed_m_s",
+)
+#: `evomorph.evolution.records.write_parquet`'s options.
+PARQUET_OPTIONS: dict[str, Any] = {
+    "compression": "zstd",
+    "compression_level": 3,
+    "use_dictionary": True,
+    "write_statistics": True,
+    "version": "2.6",
+}
+
 #: Bodies drawn at 41acd96 by `random_body` (seeds 0–11, 4–10 modules); stored in the golden
 #: file, so that today's different overlap rule cannot change which bodies are drawn.
 BODY_SEEDS = range(12)
@@ -108,10 +130,16 @@ def tiny_runs(work: Path) -> dict[str, Any]:
         if main([*args, "--out", str(run)]) != 0:
             raise RuntimeError(f"the tiny run of {condition} failed")
         for name in ("history.parquet", "evaluations.parquet"):
-            table = pq.read_table(run / name).to_pylist()
+            table = pq.read_table(run / name)
+            earlier = table.select([c for c in table.column_names if c not in DIAGNOSTICS])
+            if earlier.num_columns < table.num_columns:  # written again without them
+                pq.write_table(earlier, work / "earlier.parquet", **PARQUET_OPTIONS)
+                digest = _sha((work / "earlier.parquet").read_bytes())
+            else:
+                digest = _sha((run / name).read_bytes())
             out[f"{condition}/{name}"] = {
-                "sha256": _sha((run / name).read_bytes()),
-                "rows": json.loads(json.dumps(table, default=str)),
+                "sha256": digest,
+                "rows": json.loads(json.dumps(earlier.to_pylist(), default=str)),
             }
     return out
 

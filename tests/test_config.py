@@ -11,6 +11,7 @@ from evomorph.body.modules import ModuleType
 from evomorph.config import load_study_config, study_config_from_dict
 from evomorph.errors import InputError
 from evomorph.reference import ReferenceSwitches
+from evomorph.sim.diagnostics import ValidityRule
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -47,6 +48,7 @@ def test_defaults_are_the_papers_values() -> None:
     assert study.evolution.reference_bugs == ()
     assert study.simulation_settings("a").reference == ReferenceSwitches()  # reference physics
     assert not study.simulation_settings("a").reference.on("la_target_metres")
+    assert study.simulation.validity == ValidityRule(enabled=True, max_penetration_m=0.02)
 
 
 def test_condition_overrides_reach_the_simulation_settings() -> None:
@@ -107,6 +109,14 @@ def test_run_settings_and_terrains_come_from_the_config() -> None:
         ({"reference": {"bugs": ["typo"]}}, r"config key reference.bugs\[0\]"),
         ({"reference": {"physics": ["typo"]}}, r"config key reference.physics\[0\]"),
         ({"evolution": {"crossover": False}}, "config key evolution: unknown key"),
+        (
+            {"simulation": {"validity": {"max_penetration_m": 0}}},
+            "config key simulation.validity.max_penetration_m",
+        ),
+        (
+            {"simulation": {"validity": {"enabled": "yes"}}},
+            "config key simulation.validity.enabled",
+        ),
     ],
 )
 def test_bad_values_name_the_key(change, key) -> None:
@@ -167,10 +177,13 @@ def test_the_shipped_configs_validate() -> None:
     assert replication.condition("plain_la_strong").catalogue.linear_actuator.max_force_n == 2.0
     assert {e.paper for e in replication.experiments.values()} == {"exp1", "exp2", None}
     for study in (default, paper, replication):
+        assert study.simulation.validity.enabled  # the validity rule, on by default
         assert {e.headline for e in study.experiments.values()} == {"rank_sum"}
         assert study.experiments["exp1_linear_actuator"].paper == "exp1"
         assert study.experiments["exp2_environment"].paper == "exp2"
     assert paper.experiments["exp3_la_rough"].paper is None
+    # the reference had no validity rule: the as-run study keeps flagged evaluations
+    assert not load_study_config(ROOT / "config/as_run.yaml").simulation.validity.enabled
 
 
 def test_paper_key_names_a_paper_experiment_with_its_conditions_in_order() -> None:

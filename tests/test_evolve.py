@@ -21,6 +21,7 @@ from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
 from evomorph.cli import main
 from evomorph.errors import InputError
 from evomorph.evolution import EvolutionSettings, evolve
+from evomorph.sim.diagnostics import COLUMNS as DIAGNOSTIC_COLUMNS
 
 OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
 MU, LAMBDA, GENERATIONS = 6, 3, 2
@@ -102,6 +103,21 @@ def test_records_have_the_agreed_columns_and_rows(reference):
         assert h["fitness"] == born[h["id"]]["fitness"]  # no re-evaluation
     for e in evaluations:
         assert e["valid"] or e["fitness"] == -math.inf
+    # the physics diagnostics of each evaluation (docs/method.md §4.6), after the body and brain
+    diagnostics = [name for name, _ in DIAGNOSTIC_COLUMNS]
+    assert list(evaluations[0])[-len(diagnostics) :] == diagnostics
+    ran = [e for e in evaluations if not math.isnan(e["peak_core_speed_m_s"])]
+    assert ran  # every robot that reached its episode (an overlap rejects some bodies)
+    for e in ran:
+        assert json.loads(e["warnings"]) == {} and e["flagged"] == ""
+        assert e["start_penetration_m"] == 0.0  # 3 cm above the plain
+        assert 0.0 <= e["terrain_penetration_m"] < 0.02 and e["self_penetration_m"] >= 0.0
+        assert e["peak_core_speed_m_s"] >= 0.0
+    assert any(e["terrain_penetration_m"] > 0.0 for e in ran)  # they touch the ground
+    assert any(e["peak_la_speed_m_s"] > 0.0 for e in ran)  # the condition has LAs
+    for e in evaluations:
+        if math.isnan(e["peak_core_speed_m_s"]):  # rejected before its episode
+            assert not e["valid"] and e["flagged"] == "" and e["warnings"] == "{}"
     final = json.loads((run / "final_population.json").read_text())
     assert [i["id"] for i in final["individuals"]] == [
         h["id"] for h in history if h["generation"] == GENERATIONS
@@ -321,7 +337,7 @@ def test_corrupt_or_foreign_state_is_refused_naming_the_file(reference, tmp_path
     state.write_text(json.dumps({**json.loads(good), "version": 1}))
     assert evolve_cli(config, run) == 2
     err = capsys.readouterr().err
-    assert str(state) in err and "version 1" in err and "reads version 3" in err
+    assert str(state) in err and "version 1" in err and "reads version 4" in err
     assert "reference's robots" in err
     assert "survivor selection" in err and "cannot be continued" in err
     # corrupt (truncated) and foreign-format files

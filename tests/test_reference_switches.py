@@ -9,7 +9,9 @@ import math
 from pathlib import Path
 
 import pytest
-from earlier_model import fingerprint
+from earlier_model import DIAGNOSTICS, fingerprint
+
+from evomorph.sim.diagnostics import COLUMNS
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "earlier_model.json").read_text())
 
@@ -41,3 +43,7 @@ def test_every_switch_off_evolves_the_earlier_records(now: dict, name: str) -> N
     assert _same(mine["rows"], golden["rows"])
     if mine["sha256"] != golden["sha256"]:  # same values; only the last bits of floats differ
         pytest.skip(f"{name}: the values agree to 1e-12; the bytes differ on this CPU")
+
+
+def test_the_comparison_leaves_out_exactly_the_diagnostics_columns() -> None:
+    assert tuple(name for name, _ in COLUMNS) == DIAGNOSTICS

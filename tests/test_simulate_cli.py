@@ -60,6 +60,12 @@ def test_simulate_prints_one_line_per_robot_and_a_summary(files, capsys) -> None
     for line in lines[:2]:
         assert {"fitness", "start", "end", "path_length", "valid", "reason"} <= set(line)
         assert line["valid"] is True and line["start"] == pytest.approx([0.0, 0.0], abs=1e-12)
+        # the physics diagnostics (docs/method.md §4.6): nothing the validity rule flags
+        assert line["flagged"] == "" and line["diagnostics"]["warnings"] == {}
+        diagnostics = line["diagnostics"]
+        assert diagnostics["start_penetration_m"] == 0.0
+        assert 0.0 < diagnostics["terrain_penetration_m"] < 0.02
+        assert diagnostics["peak_core_speed_m_s"] > 0.0
     assert lines[2]["evaluations"] == 2 and lines[2]["evaluations_per_s"] > 0
     assert set(lines[2]) == {"evaluations", "wall_s", "evaluations_per_s"}
 
@@ -92,6 +98,7 @@ def test_overlapping_body_is_reported_invalid(files, capsys) -> None:
     assert code == 0
     assert lines[0]["valid"] is False and "overlap" in lines[0]["reason"]
     assert lines[0]["fitness"] is None  # −inf is not JSON
+    assert lines[0]["diagnostics"] is None and lines[0]["flagged"] == ""  # it never ran
 
 
 @pytest.mark.parametrize(

@@ -364,6 +364,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             paper=e.get("paper"),
         )
     from evomorph.evolution.settings import EASettings
+    from evomorph.sim.diagnostics import ValidityRule
     from evomorph.sim.evaluator import SimulationSettings
 
     ev, sim, an, vid = cfg["evolution"], cfg["simulation"], cfg["analysis"], cfg["videos"]
@@ -378,6 +379,10 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             fitness_cap=sim["fitness_cap"],
             catalogue=base,
             reference=reference,
+            validity=ValidityRule(
+                enabled=sim["validity"]["enabled"],
+                max_penetration_m=sim["validity"]["max_penetration_m"],
+            ),
         )
     except InputError as exc:
         raise _in_section("simulation", exc) from None

@@ -66,6 +66,7 @@ from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
 from evomorph.robot import BEST_RULE, Robot, fittest
+from evomorph.sim.diagnostics import NOT_RUN_ROW, Diagnostics
 
 log = logging.getLogger("evomorph.evolve")
 
@@ -84,6 +85,16 @@ class Outcome(Protocol):
 
     @property
     def reason(self) -> str: ...
+
+
+def diagnostic_row(outcome: Outcome) -> list[Any]:
+    """The record's diagnostics columns of ``outcome``: those of an
+    `evomorph.sim.evaluator.EvaluationResult` that ran (`evomorph.sim.diagnostics`), else
+    empty (an evaluator without diagnostics, or a robot rejected before its episode)."""
+    diagnostics = getattr(outcome, "diagnostics", None)
+    if not isinstance(diagnostics, Diagnostics):
+        return list(NOT_RUN_ROW)
+    return diagnostics.row(str(getattr(outcome, "flagged", "")))
 
 
 #: Evaluates a batch of (body, brain) pairs, results in input order.
@@ -106,6 +117,8 @@ class Individual:
     fitness: float = -math.inf
     valid: bool = False
     reason: str = ""
+    #: the evaluation's diagnostics columns (`diagnostic_row`); in the records only
+    diagnostics: list[Any] = field(default_factory=lambda: list(NOT_RUN_ROW), compare=False)
     _state_json: str | None = field(default=None, repr=False, compare=False)
 
     def state_json(self) -> str:
@@ -130,6 +143,7 @@ class Individual:
             *self.morphology(),
             json.dumps(self.body.to_dict(), separators=(",", ":")),
             json.dumps(self.brain.to_dict(), separators=(",", ":")),
+            *self.diagnostics,
         ]
 
     def history_row(self, generation: int) -> list[Any]:
@@ -307,6 +321,7 @@ class _Run:
             ind.valid = bool(res.valid) and not math.isnan(f)
             ind.fitness = f if ind.valid else -math.inf
             ind.reason = str(res.reason or "")
+            ind.diagnostics = diagnostic_row(res)
             if not ind.valid:
                 log.info("individual %d is invalid: %s", ind.id, ind.reason or "NaN fitness")
             if self.best_ever is None or ind.fitness > self.best_ever.fitness:

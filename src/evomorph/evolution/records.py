@@ -23,6 +23,7 @@ import pyarrow.parquet as pq
 from evomorph.body.descriptors import COUNT_NAMES, DESCRIPTOR_NAMES
 from evomorph.errors import InputError
 from evomorph.files import write_error
+from evomorph.sim.diagnostics import COLUMNS as DIAGNOSTIC_COLUMNS
 
 _DESCRIPTOR_TYPES = {
     name: pa.int64() if name == "size" else pa.float64() for name in DESCRIPTOR_NAMES
@@ -42,7 +43,8 @@ HISTORY_SCHEMA = pa.schema(
         *_MORPHOLOGY_FIELDS,
     ]
 )
-#: evaluations.parquet: one row per evaluation (= per individual ever born).
+#: evaluations.parquet: one row per evaluation (= per individual ever born), the physics
+#: diagnostics (`evomorph.sim.diagnostics.COLUMNS`) after the body and brain.
 EVALUATIONS_SCHEMA = pa.schema(
     [
         pa.field("id", pa.int64()),
@@ -55,6 +57,10 @@ EVALUATIONS_SCHEMA = pa.schema(
         *_MORPHOLOGY_FIELDS,
         pa.field("body", pa.string()),
         pa.field("brain", pa.string()),
+        *(
+            pa.field(name, pa.string() if kind is str else pa.float64())
+            for name, kind in DIAGNOSTIC_COLUMNS
+        ),
     ]
 )
 

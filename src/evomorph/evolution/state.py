@@ -27,10 +27,16 @@ from evomorph.errors import InputError
 from evomorph.files import atomic_output
 
 STATE_FORMAT = "evomorph-evolve-state"
-STATE_VERSION = 3
+STATE_VERSION = 4
 
 #: Why a state file of an older version cannot be resumed: what changed in each version.
 STATE_CHANGES: dict[int, str] = {
+    4: (
+        "version 4 records each evaluation's physics diagnostics in the evaluations journal "
+        "and by default makes an evaluation that the validity rule flags invalid (the "
+        "config's simulation.validity), so a run started before cannot be continued with the "
+        "same results"
+    ),
     3: (
         "version 3 simulates the reference's robots by default (the hinge's plate, "
         "self-collision, the velocity servo, the 3 cm spawn clearance, the overlap rule, the "

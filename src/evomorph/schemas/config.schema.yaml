@@ -269,6 +269,29 @@ properties:
         type: [number, "null"]
         exclusiveMinimum: 0
         default: 50.0
+      validity:
+        description: >-
+          the validity rule (docs/method.md §4.6): an evaluation with a MuJoCo warning or a
+          contact deeper than max_penetration_m is flagged (recorded always) and, when
+          enabled, invalid
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled:
+            description: >-
+              true: a flagged evaluation is invalid (fitness -inf); false: it keeps its
+              fitness (the reference had no such rule) and is only recorded as flagged
+            type: boolean
+            default: true
+          max_penetration_m:
+            description: >-
+              the deepest contact allowed, robot-terrain (the start pose included) or
+              robot-robot, m (> 0, <= 1)
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1.0
+            default: 0.02
   terrains:
     type: object
     minProperties: 1

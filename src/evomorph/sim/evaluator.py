@@ -51,6 +51,7 @@ from evomorph.errors import InputError
 from evomorph.fitness import directed_locomotion, path_length_m
 from evomorph.reference import ReferenceSwitches
 from evomorph.robot import Robot
+from evomorph.sim.diagnostics import Diagnostics, Probe, ValidityRule, start_depth_m
 from evomorph.sim.mjcf import ModelInfo, PhysicsOptions, body_problem, build_model, mjcf_xml
 from evomorph.sim.mjlog import route_warnings
 from evomorph.sim.timers import timers_off
@@ -83,7 +84,8 @@ class SimulationSettings:
     friction cone and impratio (see docs/reproduction.md for the choice), and ``reference``:
     the reference behaviours and bugs the model and controller reproduce
     (`evomorph.reference`; the catalogue's body items must agree with its physics, see
-    `evomorph.body.modules.catalogue_for`)."""
+    `evomorph.body.modules.catalogue_for`); ``validity``: which evaluations are flagged, and
+    whether a flagged one is invalid (`evomorph.sim.diagnostics.ValidityRule`)."""
 
     seconds: float = 30.0
     timestep_s: float = 0.005
@@ -96,6 +98,7 @@ class SimulationSettings:
     cone: str = "pyramidal"
     impratio: float = 1.0
     reference: ReferenceSwitches = field(default_factory=ReferenceSwitches)
+    validity: ValidityRule = field(default_factory=ValidityRule)
 
     def __post_init__(self) -> None:
         if not catalogue_agrees(self.catalogue, self.reference.physics):
@@ -169,22 +172,35 @@ class SimulationSettings:
 @dataclass(frozen=True, kw_only=True)
 class EvaluationResult:
     """The outcome of one evaluation. Positions are the core's XY (m); ``trajectory_xy`` has one
-    row per 5 Hz sample from t = 0. Invalid robots have fitness −inf and a ``reason``."""
+    row per 5 Hz sample from t = 0. Invalid robots have fitness −inf and a ``reason``.
+    ``diagnostics`` are the episode's physics (None when it did not run) and ``flagged`` why
+    the validity rule flags it ("" if it does not), whether or not the rule is enabled."""
 
     fitness: float
     valid: bool
     reason: str = ""
+    flagged: str = ""
+    diagnostics: Diagnostics | None = None
     start_xy: tuple[float, float] = (math.nan, math.nan)
     end_xy: tuple[float, float] = (math.nan, math.nan)
     path_length_m: float = math.nan
     trajectory_xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
     @classmethod
-    def invalid(cls, reason: str, trajectory_xy: np.ndarray | None = None) -> EvaluationResult:
+    def invalid(
+        cls,
+        reason: str,
+        trajectory_xy: np.ndarray | None = None,
+        *,
+        flagged: str = "",
+        diagnostics: Diagnostics | None = None,
+    ) -> EvaluationResult:
         return cls(
             fitness=-math.inf,
             valid=False,
             reason=reason,
+            flagged=flagged,
+            diagnostics=diagnostics,
             trajectory_xy=np.empty((0, 2)) if trajectory_xy is None else trajectory_xy,
         )
 
@@ -201,6 +217,8 @@ class EvaluationResult:
             "path_length": num(self.path_length_m),
             "valid": self.valid,
             "reason": self.reason,
+            "flagged": self.flagged,
+            "diagnostics": None if self.diagnostics is None else self.diagnostics.to_dict(),
         }
 
 
@@ -248,13 +266,16 @@ def _schedule(settings: SimulationSettings, frame_hz: float | None) -> Schedule:
 class PreparedRobot:
     """A compiled robot ready to run: model, its `ModelInfo`, and per tick the controls
     without steering (``base``, shape (ticks, n)) and the parts steering may scale on the
-    right (``right``) and left (``left``) sides: ctrl = base − (1 − s)·side_part."""
+    right (``right``) and left (``left``) sides: ctrl = base − (1 − s)·side_part;
+    ``start_depth_m``: how deep the start pose lies in the terrain
+    (`evomorph.sim.diagnostics.start_depth_m`)."""
 
     model: mujoco.MjModel
     info: ModelInfo
     base: np.ndarray
     right: np.ndarray
     left: np.ndarray
+    start_depth_m: float
 
 
 def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> PreparedRobot | str:
@@ -292,7 +313,14 @@ def prepare(robot: Robot, terrain: Terrain, settings: SimulationSettings) -> Pre
     base = info.ctrl_offset + scaled
     right = scaled * (info.side > 0)
     left = scaled * (info.side < 0)
-    return PreparedRobot(model=model, info=info, base=base, right=right, left=left)
+    return PreparedRobot(
+        model=model,
+        info=info,
+        base=base,
+        right=right,
+        left=left,
+        start_depth_m=start_depth_m(model, terrain),
+    )
 
 
 def model_xml(body: Body, terrain: Terrain, settings: SimulationSettings) -> str:
@@ -368,6 +396,8 @@ def run_episode(
     base_rows, left_rows, right_rows = list(base), list(left), list(right)
     servo = _VelocityServo(info, settings) if info.velocity_servo else None
     target = ctrl if servo is None else np.empty(base.shape[1])
+    probe = _probe(prepared, samples=sum(k >= 0 for k in schedule.tick) + 1)
+    sample_physics = probe.sample
     for nstep, tick, sample, frame, t in zip(
         schedule.nstep,
         schedule.tick,
@@ -379,6 +409,7 @@ def run_episode(
         if sample >= 0:
             traj[sample] = position
         if tick >= 0:
+            sample_physics(data)  # the contacts of the step before and the speeds now
             if steer:
                 px, py, _, qw, qx, qy, qz = pose.tolist()  # Python floats: cheaper arithmetic
                 fx = 2.0 * (qx * qy - qw * qz)  # core forward (+y body axis) in world XY
@@ -395,7 +426,28 @@ def run_episode(
             on_frame(model, data, t)
         if nstep:
             step(model, data, nstep)
-    return _score(data, traj, settings)
+    sample_physics(data)
+    return _score(data, traj, settings, probe.result(data))
+
+
+def _probe(prepared: PreparedRobot, *, samples: int) -> Probe:
+    """The diagnostics probe of a prepared robot, for ``samples`` samples: its core's and
+    actuated joints' velocity addresses and its start pose's depth in the terrain."""
+    model, info = prepared.model, prepared.info
+    joint = mujoco.mjtObj.mjOBJ_JOINT
+    dofs = np.array(
+        [model.jnt_dofadr[mujoco.mj_name2id(model, joint, f"j{m}")] for m in info.actuator_modules],
+        dtype=np.intp,
+    )
+    kinds = np.array(info.actuator_kinds)
+    return Probe(
+        model,
+        core_dof=int(model.jnt_dofadr[model.body_jntadr[info.core_body_id]]),
+        hinge_dofs=dofs[kinds == "hinge"] if dofs.size else dofs,
+        la_dofs=dofs[kinds == "linear_actuator"] if dofs.size else dofs,
+        start_depth=prepared.start_depth_m,
+        samples=samples,
+    )
 
 
 class _VelocityServo:
@@ -429,7 +481,13 @@ class _VelocityServo:
         qvel[self.motor] = error
 
 
-def _score(data: mujoco.MjData, traj: np.ndarray, settings: SimulationSettings) -> EvaluationResult:
+def _score(
+    data: mujoco.MjData,
+    traj: np.ndarray,
+    settings: SimulationSettings,
+    diagnostics: Diagnostics,
+) -> EvaluationResult:
+    flagged = settings.validity.flag(diagnostics)
     bad = [
         f"{name}: {mujoco.mju_warningText(w, data.warning[w].lastinfo)}"
         for name, w in _BAD_WARNINGS
@@ -437,13 +495,31 @@ def _score(data: mujoco.MjData, traj: np.ndarray, settings: SimulationSettings) 
     ]
     if bad:
         return EvaluationResult.invalid(
-            f"physics blew up (MuJoCo warning {'; '.join(bad)})", traj[:, :2].copy()
+            f"physics blew up (MuJoCo warning {'; '.join(bad)})",
+            traj[:, :2].copy(),
+            flagged=flagged,
+            diagnostics=diagnostics,
         )
     if not np.all(np.isfinite(traj)):
-        return EvaluationResult.invalid("core position became NaN/inf", traj[:, :2].copy())
+        return EvaluationResult.invalid(
+            "core position became NaN/inf",
+            traj[:, :2].copy(),
+            flagged=flagged,
+            diagnostics=diagnostics,
+        )
     if np.max(np.abs(traj)) > EXPLODED_M:
         return EvaluationResult.invalid(
-            f"core left the world (|position| > {EXPLODED_M} m)", traj[:, :2].copy()
+            f"core left the world (|position| > {EXPLODED_M} m)",
+            traj[:, :2].copy(),
+            flagged=flagged,
+            diagnostics=diagnostics,
+        )
+    if flagged and settings.validity.enabled:
+        return EvaluationResult.invalid(
+            f"flagged by the validity rule: {flagged}",
+            traj[:, :2].copy(),
+            flagged=flagged,
+            diagnostics=diagnostics,
         )
     xy = traj[:, :2].copy()
     fitness = directed_locomotion(
@@ -456,6 +532,8 @@ def _score(data: mujoco.MjData, traj: np.ndarray, settings: SimulationSettings) 
         end_xy=(float(xy[-1, 0]), float(xy[-1, 1])),
         path_length_m=path_length_m(xy),
         trajectory_xy=xy,
+        flagged=flagged,
+        diagnostics=diagnostics,
     )
 
 

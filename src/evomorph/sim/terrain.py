@@ -184,21 +184,26 @@ class Terrain:
     def height_at(self, x: float, y: float) -> float:
         """The surface height (m) at (x, y) (m): linear on the two triangles of each cell,
         split along the (i, j)–(i+1, j+1) diagonal as MuJoCo's height field; 0 outside."""
+        return float(self.heights_at(np.array([x]), np.array([y]))[0])
+
+    def heights_at(self, x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """`height_at` of each point (x[k], y[k]) (m), as an array."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         ny, nx = self.shape
         if nx < 2 or ny < 2:
-            return 0.0
+            return np.zeros(np.broadcast(x, y).shape)
         u = (x - self.origin_x_m) / self.spacing_m
         v = (y - self.origin_y_m) / self.spacing_m
-        if not (0.0 <= u <= nx - 1 and 0.0 <= v <= ny - 1):
-            return 0.0
-        j, i = min(int(u), nx - 2), min(int(v), ny - 2)
+        inside = (u >= 0.0) & (u <= nx - 1) & (v >= 0.0) & (v <= ny - 1)
+        u, v = np.where(inside, u, 0.0), np.where(inside, v, 0.0)
+        j = np.minimum(u.astype(np.intp), nx - 2)
+        i = np.minimum(v.astype(np.intp), ny - 2)
         a, b = u - j, v - i
         h = self.heights_m
-        if a >= b:  # the triangle (i, j), (i, j+1), (i+1, j+1)
-            z = h[i, j] + a * (h[i, j + 1] - h[i, j]) + b * (h[i + 1, j + 1] - h[i, j + 1])
-        else:  # the triangle (i, j), (i+1, j), (i+1, j+1)
-            z = h[i, j] + b * (h[i + 1, j] - h[i, j]) + a * (h[i + 1, j + 1] - h[i + 1, j])
-        return float(z)
+        h00, h01, h10, h11 = h[i, j], h[i, j + 1], h[i + 1, j], h[i + 1, j + 1]
+        upper = h00 + a * (h01 - h00) + b * (h11 - h01)  # a >= b: (i, j), (i, j+1), (i+1, j+1)
+        lower = h00 + b * (h10 - h00) + a * (h11 - h10)  # a < b: (i, j), (i+1, j), (i+1, j+1)
+        return np.where(inside, np.where(a >= b, upper, lower), 0.0)
 
     def max_height_m(self, x0: float, x1: float, y0: float, y1: float) -> float:
         """Highest terrain point (m) over the rectangle [x0, x1] × [y0, y1] (m); 0 outside the grid.
