@@ -121,7 +121,7 @@ def test_the_rule_names_each_reason_and_its_bound() -> None:
     assert rule.flag(Diagnostics(start_penetration_m=0.02, terrain_penetration_m=0.02)) == (
         "starts 0.02 m inside the terrain; bound 0.01 m"
     )
-    for bad in ({"max_penetration_m": 0.0}, {"max_penetration_m": math.inf}, {"enabled": 1}):
+    for bad in ({"max_penetration_m": 0.0}, {"max_penetration_m": 2.0}, {"enabled": 1}):
         with pytest.raises(InputError, match="simulation.validity"):
             ValidityRule(**bad)  # type: ignore[arg-type]
 

@@ -261,7 +261,9 @@ def _schema_node(key: str) -> dict:
     if head == "seeds[*]":
         return props["seeds"]["items"]
     node = props[head]
-    return node["properties"][rest[0]] if rest else node
+    for name in rest:
+        node = node["properties"][name]
+    return node
 
 
 @pytest.mark.parametrize("key", sorted(limits.BOUNDS))

@@ -109,6 +109,7 @@ BOUNDS: dict[str, Bound] = _bounds(
     Bound(key="simulation.sample_hz", low=0, open_low=True, high=MAX_RATE_HZ, unit="Hz"),
     Bound(key="simulation.target_angle_deg", low=-360, high=360, unit="degrees"),
     Bound(key="simulation.fitness_cap", low=0, open_low=True),
+    Bound(key="simulation.validity.max_penetration_m", low=0, open_low=True, high=1.0, unit="m"),
     Bound(key="evolution.population_size", integer=True, low=2, high=MAX_POPULATION),
     Bound(key="evolution.offspring_size", integer=True, low=1, high=MAX_POPULATION),
     Bound(key="evolution.generations", integer=True, low=0, high=MAX_GENERATIONS),

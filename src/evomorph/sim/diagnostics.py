@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from evomorph import limits
 from evomorph.errors import InputError
 
 if TYPE_CHECKING:
@@ -75,12 +76,8 @@ class ValidityRule:
             raise InputError(
                 f"simulation.validity.enabled must be true or false, got {self.enabled!r}"
             )
-        m = self.max_penetration_m
-        if isinstance(m, bool) or not isinstance(m, int | float) or not math.isfinite(m) or m <= 0:
-            raise InputError(
-                f"simulation.validity.max_penetration_m: {m!r} is not allowed; allowed: a "
-                "number of metres > 0"
-            )
+        key = "simulation.validity.max_penetration_m"
+        limits.check(key, self.max_penetration_m, key)
 
     def flag(self, diagnostics: Diagnostics) -> str:
         """Why ``diagnostics`` break the rule ("" when they do not), e.g. "starts 0.055 m
