@@ -84,6 +84,8 @@ from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
 from evomorph.robot import BEST_RULE, Robot, fittest
+from evomorph.sim.diagnostics import COLUMNS as DIAGNOSTIC_COLUMNS
+from evomorph.sim.diagnostics import NOT_RUN_ROW, Diagnostics
 
 log = logging.getLogger("evomorph.evolve")
 
@@ -104,11 +106,22 @@ class Outcome(Protocol):
     def reason(self) -> str: ...
 
 
+def diagnostic_row(outcome: Outcome) -> list[Any]:
+    """The record's diagnostics columns of ``outcome``: those of an
+    `evomorph.sim.evaluator.EvaluationResult` that ran (`evomorph.sim.diagnostics`), else
+    empty (an evaluator without diagnostics, or a robot rejected before its episode)."""
+    diagnostics = getattr(outcome, "diagnostics", None)
+    if not isinstance(diagnostics, Diagnostics):
+        return list(NOT_RUN_ROW)
+    return diagnostics.row(str(getattr(outcome, "flagged", "")))
+
+
 #: Evaluates a batch of (body, brain) pairs, results in input order.
 BatchEvaluate = Callable[[Sequence[tuple[BodyNode, CpgWeights]]], Sequence[Outcome]]
 
 #: What the run records of an evaluation: (fitness, valid, reason).
-Known = tuple[float, bool, str]
+#: An evaluation's outcome as the cache keeps it: fitness, valid, reason, diagnostics columns.
+Known = tuple[float, bool, str, tuple[Any, ...]]
 
 
 def _compact(data: Any) -> str:
@@ -131,6 +144,8 @@ class Individual:
     fitness: float = -math.inf
     valid: bool = False
     reason: str = ""
+    #: the evaluation's diagnostics columns (`diagnostic_row`); in the records only
+    diagnostics: list[Any] = field(default_factory=lambda: list(NOT_RUN_ROW), compare=False)
     _state_json: str | None = field(default=None, repr=False, compare=False)
     _robot_json: tuple[str, str] | None = field(default=None, repr=False, compare=False)
 
@@ -161,6 +176,7 @@ class Individual:
             self.reason,
             *self.morphology(),
             *self.robot_json(),
+            *self.diagnostics,
         ]
 
     def history_row(self, generation: int) -> list[Any]:
@@ -363,15 +379,17 @@ class _Run:
         for i, res in zip(todo, results, strict=True):
             f = float(res.fitness)
             valid = bool(res.valid) and not math.isnan(f)
-            simulated[i] = (f if valid else -math.inf, valid, str(res.reason or ""))
+            outcome = (f if valid else -math.inf, valid, str(res.reason or ""))
+            simulated[i] = (*outcome, tuple(diagnostic_row(res)))
         for i, ind in enumerate(batch):
             if i in simulated:
-                outcome = simulated[i]
+                known_outcome = simulated[i]
                 if use_cache:
-                    self.cache[keys[i]] = outcome
+                    self.cache[keys[i]] = known_outcome
             else:
-                outcome = self.cache[keys[i]]
-            ind.fitness, ind.valid, ind.reason = outcome
+                known_outcome = self.cache[keys[i]]
+            ind.fitness, ind.valid, ind.reason, diagnostics = known_outcome
+            ind.diagnostics = list(diagnostics)
             if not ind.valid:
                 log.info("individual %d is invalid: %s", ind.id, ind.reason or "NaN fitness")
             if self.best_ever is None or ind.fitness > self.best_ever.fitness:
@@ -525,11 +543,12 @@ class _Run:
         elif self.settings.evaluation_cache:
             names = EVALUATIONS_SCHEMA.names
             at = [names.index(n) for n in ("id", "fitness", "valid", "reason", "body", "brain")]
-            for key, fitness, valid, reason, body, brain in (
-                [row[i] for i in at] for row in self.evaluations.rows()
-            ):
+            diagnostics = [names.index(name) for name, _ in DIAGNOSTIC_COLUMNS]
+            for row in self.evaluations.rows():
+                key, fitness, valid, reason, body, brain = (row[i] for i in at)
                 if key >= self.cache_from:
-                    self.cache[self._key(body, brain)] = (float(fitness), valid, reason)
+                    known = tuple(row[i] for i in diagnostics)
+                    self.cache[self._key(body, brain)] = (float(fitness), valid, reason, known)
 
     def _restore_software(self, recorded: Any) -> None:
         """The software history of the state (a state file from before it was recorded has
