@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: One command line per subcommand (and figure kind), and the module that handles it.
 COMMANDS = {
     "evomorph.cli.body": ["describe b.json", "draw b.json o.png"],
-    "evomorph.cli.terrain": ["terrain --kind plain t.npz"],
+    "evomorph.cli.terrain": ['terrain --spec {"kind":"plain"} t.npz'],
     "evomorph.cli.simulate": ["simulate r.json"],
     "evomorph.cli.evolve": ["evolve --config c --condition a --seed 1 --out d"],
     "evomorph.cli.check_config": ["check-config c.yaml"],

@@ -37,7 +37,7 @@ def test_the_light_comes_from_the_north_west() -> None:
 
 def test_the_terrain_map_and_the_environments_figure_share_one_hillshade(tmp_path) -> None:
     npz = tmp_path / "plain.npz"
-    assert main(["terrain", "--kind", "plain", str(npz)]) == 0
+    assert main(["terrain", "--spec", '{"kind": "plain"}', str(npz)]) == 0
     figure = tmp_path / "environments.png"
     plot_environments([("plain", npz)], [figure], renderer="matplotlib")
     flat, *_ = hillshade(np.zeros((1, 1)), 0.0, 1.0)  # a plain terrain's colour on either

@@ -41,6 +41,7 @@ from evomorph.sim.evaluator import (  # noqa: E402
     run_episode,
 )
 from evomorph.sim.terrain import (  # noqa: E402
+    TerrainSpec,
     load_terrain,
     plain_terrain,
     rough_terrain,
@@ -170,14 +171,10 @@ def test_output_is_standard_json(tmp_path, capsys) -> None:
     _refused(
         capsys,
         "terrain",
-        "--kind",
-        "rough",
-        "--seed",
-        "1",
-        "--roughness",
-        "1e308",
+        "--spec",
+        '{"kind": "rough", "seed": 1, "roughness": 1e308}',
         str(tmp_path / "t.npz"),
-        match="argument --roughness: 1e308 is not allowed; allowed: a finite number >= 0 and <= 10",
+        match="--spec: roughness: 1e+308 is not allowed; allowed: a finite number >= 0 and <= 10",
     )
     assert not (tmp_path / "t.npz").exists()
     # ... and what evomorph prints never holds NaN or Infinity (a bug would say so loudly)
@@ -186,14 +183,8 @@ def test_output_is_standard_json(tmp_path, capsys) -> None:
     code, out, _ = _cli(
         capsys,
         "terrain",
-        "--kind",
-        "rough",
-        "--seed",
-        "1",
-        "--size",
-        "2",
-        "--roughness",
-        "10",
+        "--spec",
+        '{"kind": "rough", "seed": 1, "size_m": 2, "roughness": 10}',
         str(tmp_path / "t.npz"),
     )
     assert code == 0
@@ -317,22 +308,23 @@ def test_flags_and_the_config_do_not_mix_silently(tmp_path, capsys) -> None:
 
 
 @pytest.mark.parametrize(
-    ("argv", "named"),
+    ("spec", "named"),
     [
-        (["--kind", "plain", "--size", "3"], "--kind plain (a flat plane) takes no --size"),
-        (["--kind", "plain", "--roughness", "2"], "takes no --roughness"),
-        (["--kind", "plain", "--seed", "4"], "takes no --seed"),
-        (["--kind", "reference", "--seed", "4"], "--kind reference (the study's hills mesh)"),
-        (["--kind", "rough", "--seed", "1", "--size", "2000"], "argument --size: 2000 is not"),
-        (["--kind", "rough", "--seed", "1", "--spacing", "0.001"], "argument --spacing: 0.001"),
-        (["--kind", "rough", "--seed", "1", "--size", "64", "--spacing", "0.01"], "vertices"),
-        (["--kind", "rough", "--seed", "1", "--size", "4.03"], "must be a multiple (>= 2)"),
-        (["--kind", "rough", "--seed", "-1"], "argument --seed: -1 is not allowed"),
+        ('{"kind": "plain", "size_m": 3}', "kind 'plain' (a flat plane) takes no size_m"),
+        ('{"kind": "plain", "roughness": 2}', "takes no roughness"),
+        ('{"kind": "plain", "seed": 4}', "takes no seed"),
+        ('{"kind": "reference", "seed": 4}', "kind 'reference' (the study's hills mesh)"),
+        ('{"kind": "rough", "size_m": 2000}', "--spec: size_m: 2000 is not allowed"),
+        ('{"kind": "rough", "spacing_m": 0.001}', "--spec: spacing_m: 0.001 is not allowed"),
+        ('{"kind": "rough", "size_m": 64, "spacing_m": 0.01}', "vertices"),
+        ('{"kind": "rough", "size_m": 4.03}', "must be a multiple (>= 2)"),
+        ('{"kind": "rough", "seed": -1}', "--spec: seed: -1 is not allowed"),
+        ('{"kind": "rough", "seed": true}', "--spec: seed: True is not allowed"),
     ],
 )
-def test_terrain_flags_are_checked_and_never_ignored(tmp_path, capsys, argv, named) -> None:
+def test_terrain_specs_are_checked_and_never_ignored(tmp_path, capsys, spec, named) -> None:
     out = tmp_path / "t.npz"
-    _refused(capsys, "terrain", *argv, str(out), match=named)
+    _refused(capsys, "terrain", "--spec", spec, str(out), match=named)
     assert not out.exists()
 
 
@@ -467,7 +459,7 @@ def test_the_shipped_and_test_configs_are_within_the_bounds() -> None:
     DEFAULT_CATALOGUE.with_linear_actuator(length_m=0.10, stroke_m=0.10, mass_kg=0.0717)
     DEFAULT_CATALOGUE.with_linear_actuator(max_force_n=2.0)
     for roughness in (0.5, 2.0):
-        limits.check("terrains.*.roughness", roughness)
+        TerrainSpec(kind="rough", roughness=roughness)
 
 
 # -- terrain files -----------------------------------------------------------------------------
@@ -493,14 +485,15 @@ def _rewrite_npz(path: Path, **changes) -> None:
     [
         ({"heights_m": None}, "not an evomorph terrain (missing ['heights_m'])"),
         ({"heights_m": np.zeros((1, 17)), "meta": {"shape": [1, 17]}}, "at least 2 × 2"),
-        ({"meta": {"size_m": 5.0}}, "metadata size_m 5.0 does not match the grid: spacing × (n"),
+        ({"meta": {"spec": {"kind": "rough", "size_m": 1.0, "seed": 1}}}, "describes a 9 × 9"),
         ({"meta": {"shape": [9, 9]}}, "metadata shape [9, 9] does not match heights_m [17, 17]"),
-        ({"spacing_m": np.float64(0.0625)}, "metadata spacing_m 0.125 is not spacing_m 0.0625"),
+        ({"spacing_m": np.float64(0.0625)}, "0.125 m, but heights_m is 17 × 17 spaced 0.0625"),
         ({"heights_m": np.full((17, 17), np.nan)}, "heights_m contains NaN or infinite values"),
         ({"heights_m": np.full((17, 17), 100.0)}, "heights_m reaches 100 m; allowed: |height|"),
-        ({"meta": {"roughness": "5"}}, "metadata roughness must be a number, got '5'"),
-        ({"meta": {"kind": "hills"}}, "metadata kind must be one of plain, rough, reference"),
-        ({"metadata": np.array('{"format": "evomorph.terrain/1", "kind": NaN}')}, "NaN"),
+        ({"meta": {"spec": {"kind": "rough", "roughness": "5"}}}, "spec: roughness: '5' is not"),
+        ({"meta": {"spec": {"kind": "hills"}}}, "metadata spec: terrain kind must be one of"),
+        ({"meta": {"spec": None}}, "metadata spec: a terrain spec is an object with the key kind"),
+        ({"metadata": np.array('{"format": "evomorph.terrain/2", "spec": NaN}')}, "NaN"),
     ],
 )
 def test_terrain_files_are_validated_on_load(tmp_path, capsys, changes, named) -> None:
@@ -738,7 +731,8 @@ def test_an_output_path_that_is_a_folder_is_a_clean_error(tmp_path, capsys) -> N
     _refused(capsys, "draw", str(body), str(folder), match=f"{folder}: is a folder")
     npz = tmp_path / "t.npz"
     npz.mkdir()
-    _refused(capsys, "terrain", "--kind", "plain", str(npz), match=f"{npz}: is a folder")
+    plain = '{"kind": "plain"}'
+    _refused(capsys, "terrain", "--spec", plain, str(npz), match=f"{npz}: is a folder")
     _refused(capsys, "describe", str(tmp_path), match=f"{tmp_path}: is a folder, not a file")
 
 

@@ -18,9 +18,8 @@ import pytest
 from evomorph.body.grid import place
 from evomorph.body.tree import parse_body
 from evomorph.cli import main
-from evomorph.config import load_study_config, study_config_from_dict
+from evomorph.config import config_schema, load_study_config, study_config_from_dict
 from evomorph.errors import InputError
-from evomorph.evolution.simulated import terrain_identity
 from evomorph.sim.collada import height_grid_from_collada
 from evomorph.sim.mjcf import FLOOR_GAP_M, REFERENCE_CLEARANCE_M, build_model
 from evomorph.sim.terrain import (
@@ -28,6 +27,7 @@ from evomorph.sim.terrain import (
     REFERENCE_MESH,
     REFERENCE_MESH_SHA256,
     Terrain,
+    TerrainSpec,
     load_terrain,
     plain_terrain,
     reference_terrain,
@@ -38,6 +38,9 @@ from evomorph.sim.terrain import (
     terrain_statistics,
 )
 from evomorph.viz import gl
+
+#: The spec of a hand-made grid (the grid's own spacing and shape are the test's).
+ROUGH = TerrainSpec(kind="rough", seed=0)
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = range(8)
@@ -238,7 +241,7 @@ def test_region_statistics_on_a_hand_computed_grid() -> None:
     heights[2, 2] = 0.05  # the start: a peak
     heights[2, 3] = 0.01
     heights[0, 0] = -0.02
-    t = Terrain(kind="rough", heights_m=heights, spacing_m=1.0, roughness=1.0, seed=0)
+    t = Terrain(spec=ROUGH, heights_m=heights, spacing_m=1.0)
     near = region_statistics(t, 1.0)  # the start and its 4 neighbours
     assert near["vertices"] == 5 and near["area_m2"] == 5.0
     assert near["mean_height_m"] == pytest.approx(0.012)
@@ -253,7 +256,7 @@ def test_region_statistics_on_a_hand_computed_grid() -> None:
 def test_autocorrelation_half_lag_of_a_checkerboard() -> None:
     # correlation 1 at lag 0 and -1 at lag 1: it crosses 0.5 a quarter of the way
     heights = 0.01 * (np.indices((9, 9)).sum(axis=0) % 2 * 2 - 1)
-    t = Terrain(kind="rough", heights_m=heights, spacing_m=0.5, roughness=1.0, seed=0)
+    t = Terrain(spec=ROUGH, heights_m=heights, spacing_m=0.5)
     assert region_statistics(t)["autocorrelation_half_m"] == pytest.approx(0.125)
     assert region_statistics(t, 1.5)["autocorrelation_half_m"] == pytest.approx(0.125)
 
@@ -442,7 +445,7 @@ def test_max_height_over_rectangles():
     heights = np.zeros((5, 5))
     heights[2, 3] = 0.05  # x = 0.125, y = 0
     heights[0, 0] = -0.02  # x = y = −0.25, a dip in the corner
-    t = Terrain(kind="rough", heights_m=heights, spacing_m=0.125, roughness=1.0, seed=0)
+    t = Terrain(spec=ROUGH, heights_m=heights, spacing_m=0.125)
     assert t.max_height_m(0.1, 0.15, -0.01, 0.01) == pytest.approx(0.05)
     assert t.max_height_m(0.0, 0.0, 0.0, 0.0) == 0.0
     # the cell touching the dip only: highest vertex of that cell is 0
@@ -453,18 +456,18 @@ def test_max_height_over_rectangles():
     with pytest.raises(ValueError):
         t.max_height_m(1.0, 0.0, 0.0, 1.0)
     # a grid off the origin: the same heights shifted by its origin
-    moved = Terrain(kind="rough", heights_m=heights, spacing_m=0.125, origin_m=(1.0, 2.0))
+    moved = Terrain(spec=ROUGH, heights_m=heights, spacing_m=0.125, origin_m=(1.0, 2.0))
     assert moved.max_height_m(1.35, 1.4, 2.24, 2.26) == pytest.approx(0.05)
     assert moved.max_height_m(0.1, 0.15, -0.01, 0.01) == 0.0
 
 
 def test_height_at_splits_cells_along_the_main_diagonal():
     heights = np.array([[1.0, 0.0], [0.0, 0.0]])  # (i, j) = (0, 0) raised
-    t = Terrain(kind="rough", heights_m=heights, spacing_m=1.0, origin_m=(0.0, 0.0))
+    t = Terrain(spec=ROUGH, heights_m=heights, spacing_m=1.0, origin_m=(0.0, 0.0))
     assert t.height_at(0.5, 0.5) == 0.5  # on the (0, 0)–(1, 1) diagonal
     assert t.height_at(0.75, 0.25) == pytest.approx(0.25)
     assert t.height_at(0.25, 0.75) == pytest.approx(0.25)
-    anti = Terrain(kind="rough", heights_m=heights[::-1], spacing_m=1.0, origin_m=(0.0, 0.0))
+    anti = Terrain(spec=ROUGH, heights_m=heights[::-1], spacing_m=1.0, origin_m=(0.0, 0.0))
     assert anti.height_at(0.5, 0.5) == 0.0  # (1, 0) raised: the diagonal stays at 0
     assert t.height_at(-0.1, 0.5) == 0.0 and plain_terrain().height_at(0.3, 0.2) == 0.0
 
@@ -566,16 +569,71 @@ def test_reference_round_trip_keeps_its_origin(tmp_path):
     back = load_terrain(out)
     assert back.kind == "reference" and back.origin_m == (-3.875, -3.875)
     assert np.array_equal(back.heights_m, reference_terrain().heights_m)
-    assert terrain_identity(back) == terrain_identity(reference_terrain())
+    assert back.identity() == reference_terrain().identity()
 
 
 def test_terrain_identity_names_kind_origin_and_heights():
-    ref = terrain_identity(reference_terrain())
+    ref = reference_terrain().identity()
     assert ref["kind"] == "reference" and ref["origin_m"] == [-3.875, -3.875]
     assert ref["heights_sha256"] == reference_terrain().heights_sha256()
-    rough = terrain_identity(rough_terrain(seed=1))
+    rough = rough_terrain(seed=1).identity()
     assert rough["disc_radius_m"] == 3.3 and rough["heights_sha256"] != ref["heights_sha256"]
-    assert terrain_identity(rough_terrain(seed=1, disc_radius_m=3.0)) != rough
+    assert rough_terrain(seed=1, disc_radius_m=3.0).identity() != rough
+
+
+def test_the_identity_of_a_run_is_unchanged_by_the_terrain_spec():
+    """The identity a run's state holds: the same keys, order and values as before
+    `TerrainSpec` (so that earlier states resume)."""
+    rough = rough_terrain(size_m=2.0, seed=3, roughness=1.5, disc_radius_m=1.0).identity()
+    assert list(rough) == [
+        "kind", "spacing_m", "size_m", "origin_m", "roughness", "seed", "disc_radius_m",
+        "shape", "heights_sha256",
+    ]  # fmt: skip
+    assert {k: rough[k] for k in list(rough)[:8]} == {
+        "kind": "rough", "spacing_m": 0.125, "size_m": 2.0, "origin_m": [-1.0, -1.0],
+        "roughness": 1.5, "seed": 3, "disc_radius_m": 1.0, "shape": [17, 17],
+    }  # fmt: skip
+    plain = plain_terrain().identity()
+    assert (plain["roughness"], plain["seed"], plain["disc_radius_m"]) == (0.0, None, None)
+    ref = reference_terrain().identity()
+    assert (ref["roughness"], ref["seed"], ref["disc_radius_m"]) == (1.0, None, 3.3)
+
+
+def test_a_spec_fills_the_schemas_defaults_and_checks_its_parameters():
+    spec = TerrainSpec.from_dict({"kind": "rough", "seed": 4})
+    assert spec.to_dict() == {
+        "kind": "rough", "size_m": 8.0, "roughness": 1.0, "spacing_m": 0.125, "seed": 4,
+        "disc_radius_m": 3.3,
+    }  # fmt: skip
+    assert TerrainSpec.from_dict(spec.to_dict()) == spec
+    assert TerrainSpec.from_dict({"kind": "plain"}).to_dict() == {"kind": "plain"}
+    with pytest.raises(InputError, match="kind 'plain' \\(a flat plane\\) takes no seed"):
+        TerrainSpec(kind="plain", seed=2)
+    with pytest.raises(InputError, match="unknown terrain key 'hills'; allowed: kind, size_m"):
+        TerrainSpec.from_dict({"kind": "rough", "hills": 2})
+    with pytest.raises(InputError, match="roughness: -1 is not allowed"):
+        TerrainSpec(kind="rough", roughness=-1)
+    with pytest.raises(InputError, match="seed: 1.5 is not allowed; allowed: an integer"):
+        TerrainSpec(kind="rough", seed=1.5)
+    with pytest.raises(InputError, match=r"size_m \(4.03\) must be a multiple"):
+        TerrainSpec(kind="rough", size_m=4.03)
+
+
+def test_the_specs_defaults_and_bounds_are_the_schemas():
+    """Each parameter: the config schema's default and bounds are the dataclass's."""
+    from dataclasses import fields
+
+    schema = config_schema()["$defs"]["terrain"]["then"]["properties"]
+    parameters = [f for f in fields(TerrainSpec) if f.name != "kind"]
+    assert [f.name for f in parameters] == list(schema)
+    for f in parameters:
+        node, bound = schema[f.name], TerrainSpec.bound(f.name)
+        assert node["default"] == f.metadata["default"], f.name
+        assert node["type"] == ("integer" if bound.integer else "number"), f.name
+        low = node.get("exclusiveMinimum", node.get("minimum"))
+        high = node.get("exclusiveMaximum", node.get("maximum"))
+        assert (low, "exclusiveMinimum" in node) == (bound.low, bound.open_low), f.name
+        assert (high, "exclusiveMaximum" in node) == (bound.high, bound.open_high), f.name
 
 
 def test_bad_files_raise_input_error_naming_the_file(tmp_path):
@@ -598,46 +656,59 @@ def test_bad_files_raise_input_error_naming_the_file(tmp_path):
 
 def test_cli_writes_files_and_prints_statistics(tmp_path, capsys):
     out = tmp_path / "rough.npz"
-    argv = ["terrain", "--kind", "rough", "--size", "4", "--seed", "5", str(out)]
+    argv = ["terrain", "--spec", '{"kind": "rough", "size_m": 4, "seed": 5}', str(out)]
     assert main(argv) == 0
     stats = json.loads(capsys.readouterr().out.strip())
     assert stats["shape"] == [33, 33] and stats["seed"] == 5
     assert set(stats["within"]) == {"0.5", "1", "2", "disc"}
     assert out.is_file() and out.with_suffix(".png").is_file()
     assert np.array_equal(load_terrain(out).heights_m, rough_terrain(seed=5, size_m=4).heights_m)
-    assert main(["terrain", "--kind", "plain", str(tmp_path / "plain.npz")]) == 0
+    assert main(["terrain", "--spec", '{"kind": "plain"}', str(tmp_path / "plain.npz")]) == 0
     disc = tmp_path / "disc.npz"
-    assert main(["terrain", "--kind", "rough", "--seed", "5", "--disc-radius", "2", str(disc)]) == 0
+    spec = '{"kind": "rough", "seed": 5, "disc_radius_m": 2}'
+    assert main(["terrain", "--spec", spec, str(disc)]) == 0
     assert load_terrain(disc).disc_radius_m == 2.0
 
 
 def test_cli_writes_the_reference_terrain(tmp_path, capsys):
     out = tmp_path / "reference.npz"
-    assert main(["terrain", "--kind", "reference", str(out)]) == 0
+    assert main(["terrain", "--spec", '{"kind": "reference"}', str(out)]) == 0
     stats = json.loads(capsys.readouterr().out.strip())
     assert stats["kind"] == "reference" and stats["shape"] == [64, 63]
     assert np.array_equal(load_terrain(out).heights_m, reference_terrain().heights_m)
-    bad = ["terrain", "--kind", "reference", "--seed", "3", str(tmp_path / "r.npz")]
+    bad = ["terrain", "--spec", '{"kind": "reference", "seed": 3}', str(tmp_path / "r.npz")]
     assert main(bad) == 2
-    assert "takes no --seed" in capsys.readouterr().err
+    assert "--spec: kind 'reference' (the study's hills mesh) takes no seed" in (
+        capsys.readouterr().err
+    )
     assert not (tmp_path / "r.npz").exists()
 
 
 @pytest.mark.parametrize(
-    ("option", "value"),
-    [("--size", "-2"), ("--roughness", "-1"), ("--spacing", "-0.1"), ("--disc-radius", "-1")],
+    ("spec", "named"),
+    [
+        ('{"kind": "rough", "size_m": -2}', "--spec: size_m: -2 is not allowed"),
+        ('{"kind": "rough", "roughness": -1}', "--spec: roughness: -1 is not allowed"),
+        ('{"kind": "rough", "spacing_m": -0.1}', "--spec: spacing_m: -0.1 is not allowed"),
+        ('{"kind": "rough", "disc_radius_m": -1}', "--spec: disc_radius_m: -1 is not allowed"),
+        ('{"kind": "rough", "seed": "1"}', "--spec: seed: '1' is not allowed"),
+        ('{"seed": 1}', "--spec: a terrain spec is an object with the key kind"),
+        ('{"kind": "rough",', "--spec: malformed JSON"),
+    ],
 )
-def test_cli_rejects_negative_options(tmp_path, capsys, option, value):
-    argv = ["terrain", "--kind", "rough", "--seed", "1", option, value, str(tmp_path / "t.npz")]
+def test_cli_rejects_a_bad_spec(tmp_path, capsys, spec, named):
+    argv = ["terrain", "--spec", spec, str(tmp_path / "t.npz")]
     assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert option in err and "error" in err
+    assert named in capsys.readouterr().err
     assert not (tmp_path / "t.npz").exists()
 
 
-def test_cli_rough_needs_a_seed(tmp_path, capsys):
-    assert main(["terrain", "--kind", "rough", str(tmp_path / "t.npz")]) == 2
-    assert "--seed" in capsys.readouterr().err
+def test_a_terrain_file_of_an_earlier_evomorph_says_how_to_remake_it(tmp_path):
+    old = tmp_path / "old.npz"
+    meta = {"format": "evomorph.terrain/1", "kind": "plain"}
+    np.savez(old, heights_m=np.zeros((1, 1)), spacing_m=0.125, metadata=np.array(json.dumps(meta)))
+    with pytest.raises(InputError, match="earlier evomorph .* evomorph terrain --spec"):
+        load_terrain(old)
 
 
 def test_terrain_from_argument_takes_plain_reference_or_a_file(tmp_path) -> None:

@@ -89,7 +89,7 @@ def _plain_terrain(project: Path) -> Path:
     terrains = project / "results" / "terrains"
     terrains.mkdir(parents=True)
     subprocess.run(
-        ["evomorph", "terrain", "--kind", "plain", str(terrains / "plain.npz")],
+        ["evomorph", "terrain", "--spec", '{"kind": "plain"}', str(terrains / "plain.npz")],
         check=True,
         capture_output=True,
     )
@@ -103,12 +103,8 @@ def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.Data
         [
             "evomorph",
             "terrain",
-            "--kind",
-            "rough",
-            "--size",
-            "4",
-            "--seed",
-            "3",
+            "--spec",
+            '{"kind": "rough", "size_m": 4, "seed": 3}',
             str(terrains / "rough.npz"),
         ],
         check=True,

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypedDict
+from typing import TYPE_CHECKING, Any
 
 import jsonschema
 
@@ -37,7 +37,7 @@ if TYPE_CHECKING:
 
     from evomorph.evolution.settings import EASettings, EvolutionSettings
     from evomorph.sim.evaluator import SimulationSettings
-    from evomorph.sim.terrain import Terrain
+    from evomorph.sim.terrain import Terrain, TerrainSpec
 
 
 @cache
@@ -133,66 +133,6 @@ def validate_config(data: Any) -> dict[str, Any]:
 
 
 @dataclass(frozen=True, kw_only=True)
-class TerrainConfig:
-    """One named terrain: kind "plain", "reference" (the study's hills mesh) or "rough" (the
-    procedural field; its size, spacing and disc radius in m). A reference terrain has no
-    parameters (its fields are None)."""
-
-    name: str
-    kind: str
-    size_m: float | None = None
-    roughness: float | None = None
-    spacing_m: float | None = None
-    seed: int | None = None
-    disc_radius_m: float | None = None
-
-    def check(self) -> None:
-        """Every check of `build` without building (a rough grid must fit in memory, its size
-        be a multiple of its spacing); `InputError` naming the parameter."""
-        if self.kind == "rough":
-            from evomorph.sim.terrain import check_rough_parameters
-
-            check_rough_parameters(**self._rough())
-
-    def build(self) -> Terrain:
-        """The terrain this entry describes (a rough one is generated from its seed)."""
-        from evomorph.sim.terrain import plain_terrain, reference_terrain, rough_terrain
-
-        if self.kind == "plain":
-            return plain_terrain()
-        if self.kind == "reference":
-            return reference_terrain()
-        return rough_terrain(**self._rough())
-
-    def _rough(self) -> _RoughArguments:
-        """The parameters of a rough entry (the schema fills in a default for each)."""
-        size, roughness, seed = self.size_m, self.roughness, self.seed
-        spacing, radius = self.spacing_m, self.disc_radius_m
-        if size is None or roughness is None or seed is None or spacing is None or radius is None:
-            raise InputError(
-                f"terrain {self.name}: a rough terrain needs size_m, roughness, seed, "
-                "spacing_m and disc_radius_m"
-            )
-        return {
-            "size_m": size,
-            "roughness": roughness,
-            "seed": seed,
-            "spacing_m": spacing,
-            "disc_radius_m": radius,
-        }
-
-
-class _RoughArguments(TypedDict):
-    """The keywords of `evomorph.sim.terrain.rough_terrain` that a rough entry gives."""
-
-    size_m: float
-    roughness: float
-    seed: int
-    spacing_m: float
-    disc_radius_m: float
-
-
-@dataclass(frozen=True, kw_only=True)
 class ConditionConfig:
     """One condition: a terrain, the module types evolution may use, and the LA's overrides."""
 
@@ -256,7 +196,7 @@ class StudyConfig:
     #: How every robot is simulated, with the reference module catalogue; a condition's
     #: (`simulation_settings`) has its own linear actuator.
     simulation: SimulationSettings
-    terrains: Mapping[str, TerrainConfig]
+    terrains: Mapping[str, TerrainSpec]
     conditions: Mapping[str, ConditionConfig]
     experiments: Mapping[str, ExperimentConfig]
     analysis: AnalysisConfig
@@ -277,7 +217,7 @@ class StudyConfig:
         return self.evolution.for_run(seed=seed, condition=c.name, modules=c.modules)
 
     def terrain_of(self, condition: str) -> Terrain:
-        """The terrain of one condition, built from its config entry."""
+        """The terrain of one condition, built from its spec."""
         return self.terrains[self.condition(condition).terrain].build()
 
     def simulation_settings(self, condition: str) -> SimulationSettings:
@@ -290,7 +230,7 @@ def _check_paper_conditions(
     key: str,
     names: list[str],
     conditions: Mapping[str, ConditionConfig],
-    terrains: Mapping[str, TerrainConfig],
+    terrains: Mapping[str, TerrainSpec],
 ) -> None:
     """An experiment marked as the paper's ``key`` must compare what the paper compared, in
     its order (plain or rough terrain, linear actuator allowed or not), or the directions
@@ -319,14 +259,46 @@ def study_config_from_dict(data: Any) -> StudyConfig:
         physics=frozenset(cfg["reference"]["physics"]), bugs=frozenset(cfg["reference"]["bugs"])
     )
     base = catalogue_for(reference.physics)
-    terrains = {name: TerrainConfig(name=name, **t) for name, t in cfg["terrains"].items()}
-    for name, terrain in terrains.items():
+    terrains = _terrains(cfg["terrains"])
+    conditions = _conditions(cfg["conditions"], terrains, base)
+    experiments = _experiments(cfg["experiments"], conditions, terrains)
+    simulation = _simulation(cfg["simulation"], base, reference)
+    study = StudyConfig(
+        seeds=tuple(cfg["seeds"]),
+        threads=cfg["threads"],
+        evolution=_evolution(cfg["evolution"], reference),
+        simulation=simulation,
+        terrains=terrains,
+        conditions=conditions,
+        experiments=experiments,
+        analysis=AnalysisConfig(**cfg["analysis"]),
+        videos=_videos(cfg["videos"]),
+    )
+    _check_runs(study)
+    return study
+
+
+def _terrains(entries: Mapping[str, Any]) -> dict[str, TerrainSpec]:
+    """Each terrain entry's spec, checked as its grid will be (size a multiple of the
+    spacing, vertices and memory)."""
+    from evomorph.sim.terrain import TerrainSpec
+
+    terrains = {}
+    for name, entry in entries.items():
         try:
-            terrain.check()
+            terrains[name] = TerrainSpec.from_dict(entry)
         except InputError as exc:
             raise InputError(f"config key terrains.{name}: {exc}") from None
+    return terrains
+
+
+def _conditions(
+    entries: Mapping[str, Any], terrains: Mapping[str, TerrainSpec], base: ModuleCatalogue
+) -> dict[str, ConditionConfig]:
+    """Each condition, its terrain defined and its linear actuator's overrides applied to
+    ``base``."""
     conditions = {}
-    for name, c in cfg["conditions"].items():
+    for name, c in entries.items():
         if c["terrain"] not in terrains:
             raise InputError(
                 f"config key conditions.{name}.terrain: unknown terrain {c['terrain']!r}; "
@@ -342,8 +314,18 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             modules=tuple(ModuleType(m) for m in c["modules"]),
             catalogue=catalogue,
         )
+    return conditions
+
+
+def _experiments(
+    entries: Mapping[str, Any],
+    conditions: Mapping[str, ConditionConfig],
+    terrains: Mapping[str, TerrainSpec],
+) -> dict[str, ExperimentConfig]:
+    """Each experiment: two defined, different conditions (those the paper compared, where it
+    names the paper's experiment)."""
     experiments = {}
-    for name, e in cfg["experiments"].items():
+    for name, e in entries.items():
         for i, cond in enumerate(e["conditions"]):
             if cond not in conditions:
                 raise InputError(
@@ -363,12 +345,16 @@ def study_config_from_dict(data: Any) -> StudyConfig:
             headline=e["headline"],
             paper=e.get("paper"),
         )
-    from evomorph.evolution.settings import EASettings
+    return experiments
+
+
+def _simulation(
+    sim: Mapping[str, Any], base: ModuleCatalogue, reference: ReferenceSwitches
+) -> SimulationSettings:
     from evomorph.sim.evaluator import SimulationSettings
 
-    ev, sim, an, vid = cfg["evolution"], cfg["simulation"], cfg["analysis"], cfg["videos"]
     try:
-        simulation = SimulationSettings(
+        return SimulationSettings(
             seconds=sim["seconds"],
             timestep_s=sim["timestep_s"],
             control_hz=sim["control_hz"],
@@ -381,8 +367,13 @@ def study_config_from_dict(data: Any) -> StudyConfig:
         )
     except InputError as exc:
         raise _in_section("simulation", exc) from None
+
+
+def _evolution(ev: Mapping[str, Any], reference: ReferenceSwitches) -> EASettings:
+    from evomorph.evolution.settings import EASettings
+
     try:
-        evolution = EASettings(
+        return EASettings(
             population_size=ev["population_size"],
             offspring_size=ev["offspring_size"],
             generations=ev["generations"],
@@ -392,27 +383,18 @@ def study_config_from_dict(data: Any) -> StudyConfig:
         )
     except InputError as exc:
         raise _in_section("evolution", exc) from None
-    study = StudyConfig(
-        seeds=tuple(cfg["seeds"]),
-        threads=cfg["threads"],
-        evolution=evolution,
-        simulation=simulation,
-        terrains=terrains,
-        conditions=conditions,
-        experiments=experiments,
-        analysis=AnalysisConfig(**an),
-        videos=VideosConfig(
-            enabled=vid["enabled"],
-            seconds=float(vid["seconds"]),
-            fps=float(vid["fps"]),
-            size=_pixels(vid["size"]),
-            runs_per_condition=vid["runs_per_condition"],
-            sheet_stills=vid["sheet_stills"],
-            sheet_size=_pixels(vid["sheet_size"]),
-        ),
+
+
+def _videos(vid: Mapping[str, Any]) -> VideosConfig:
+    return VideosConfig(
+        enabled=vid["enabled"],
+        seconds=float(vid["seconds"]),
+        fps=float(vid["fps"]),
+        size=_pixels(vid["size"]),
+        runs_per_condition=vid["runs_per_condition"],
+        sheet_stills=vid["sheet_stills"],
+        sheet_size=_pixels(vid["sheet_size"]),
     )
-    _check_runs(study)
-    return study
 
 
 def run_settings(config: Mapping[str, Any], condition: str) -> dict[str, Any]:

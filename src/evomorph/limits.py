@@ -4,8 +4,9 @@ the memory a simulation or a terrain will need, checked before any work starts.
 One table, `BOUNDS`, keyed by the config key: the config schema states the same numbers
 (tests/test_strict_input.py checks that they agree), the command-line flags are checked
 against these entries (`check`), and the objects built from them (simulation settings,
-terrains, the linear actuator, evolution settings) check them again, so a value is held to
-the same bounds wherever it enters. Why each bound is where it is: config/README.md.
+the linear actuator, evolution settings) check them again, so a value is held to the same
+bounds wherever it enters. A terrain's parameters carry their bounds (built from the limits
+here) in `evomorph.sim.terrain.TerrainSpec`. Why each bound is where it is: config/README.md.
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ class Bound:
     """The allowed values of one number: integer or any number, between ``low`` and ``high``
     (``None``: unbounded on that side), ``open_low``/``open_high``: the end itself excluded."""
 
-    key: str
+    key: str = ""
     integer: bool = False
     low: float | None = None
     high: float | None = None
@@ -115,11 +116,6 @@ BOUNDS: dict[str, Bound] = _bounds(
     Bound(key="evolution.initial_mutations", integer=True, low=0, high=MAX_INITIAL_MUTATIONS),
     Bound(key="seeds[*]", integer=True, low=0),
     Bound(key="threads", integer=True, low=1),
-    Bound(key="terrains.*.size_m", low=0, open_low=True, high=MAX_TERRAIN_SIZE_M, unit="m"),
-    Bound(key="terrains.*.roughness", low=0, high=MAX_ROUGHNESS),
-    Bound(key="terrains.*.spacing_m", low=MIN_SPACING_M, high=MAX_SPACING_M, unit="m"),
-    Bound(key="terrains.*.seed", integer=True, low=0),
-    Bound(key="terrains.*.disc_radius_m", low=0, open_low=True, high=MAX_TERRAIN_SIZE_M, unit="m"),
     Bound(key="conditions.*.linear_actuator.length_m", low=0.01, high=1.0, unit="m"),
     Bound(key="conditions.*.linear_actuator.stroke_m", low=0, open_low=True, high=1.0, unit="m"),
     Bound(key="conditions.*.linear_actuator.mass_kg", low=0.001, high=10.0, unit="kg"),

@@ -94,15 +94,9 @@ def figure_paths(stem):
     return [f"{RESULTS}/figures/{stem}.{ext}" for ext in FIGURE_FORMATS]
 
 
-def terrain_args(wildcards):
-    """The options of `evomorph terrain` that build one config terrain."""
-    t = STUDY.terrains[wildcards.terrain]
-    if t.kind != "rough":
-        return f"--kind {t.kind}"
-    return (
-        f"--kind rough --size {t.size_m} --roughness {t.roughness} --seed {t.seed}"
-        f" --spacing {t.spacing_m} --disc-radius {t.disc_radius_m}"
-    )
+def terrain_spec(wildcards):
+    """One config terrain's spec as the JSON that `evomorph terrain --spec` reads."""
+    return json.dumps(STUDY.terrains[wildcards.terrain].to_dict(), sort_keys=True)
 
 
 def evolve_settings(wildcards):

@@ -10,6 +10,6 @@ rule make_terrain:
     conda:
         "../envs/evomorph.yaml"
     params:
-        args=terrain_args,
+        spec=terrain_spec,
     shell:
-        "evomorph terrain {params.args} {output.npz:q} > {log:q} 2>&1"
+        "evomorph terrain --spec {params.spec:q} {output.npz:q} > {log:q} 2>&1"

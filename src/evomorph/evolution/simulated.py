@@ -2,8 +2,8 @@
 
 One `Evaluator` per run, reused for every generation's batch. The run's identity (which a
 state file must match) holds the condition, the simulation settings and the terrain's
-parameters and a SHA-256 of its height grid; the number of threads is not part of it
-(results do not depend on it).
+identity (`evomorph.sim.terrain.Terrain.identity`: its spec and a SHA-256 of its heights);
+the number of threads is not part of it (results do not depend on it).
 """
 
 from __future__ import annotations
@@ -21,21 +21,6 @@ from evomorph.evolution.settings import EvolutionSettings
 from evomorph.robot import Robot
 from evomorph.sim.evaluator import EvaluationResult, Evaluator, SimulationSettings
 from evomorph.sim.terrain import Terrain
-
-
-def terrain_identity(terrain: Terrain) -> dict[str, Any]:
-    """Kind, spacing, size, origin, roughness, seed, disc radius and a SHA-256 of the heights."""
-    return {
-        "kind": terrain.kind,
-        "spacing_m": float(terrain.spacing_m),
-        "size_m": float(terrain.size_m),
-        "origin_m": [terrain.origin_x_m, terrain.origin_y_m],
-        "roughness": float(terrain.roughness),
-        "seed": terrain.seed,
-        "disc_radius_m": terrain.disc_radius_m,
-        "shape": list(terrain.shape),
-        "heights_sha256": terrain.heights_sha256(),
-    }
 
 
 def _identity_value(value: object) -> object:
@@ -65,7 +50,7 @@ def evolve_simulated(
     identity = {
         "condition": condition,
         "simulation": simulation_identity(simulation),
-        "terrain": terrain_identity(terrain),
+        "terrain": terrain.identity(),
     }
     with Evaluator(terrain, simulation, threads=threads) as evaluator:
 

@@ -24,6 +24,11 @@ at the world origin.
   fitted to the reference inside its disc (bench/tune_terrain.py); tests/test_terrain.py
   checks the statistics within 0.5, 1 and 2 m, the disc and the whole field.
 
+What a terrain is, is one `TerrainSpec` (its kind and the procedural parameters): parsed once
+from a config entry or ``evomorph terrain --spec``, held by the `Terrain` made from it, written
+into the terrain file's metadata and read back, and part of a run's identity
+(`Terrain.identity`).
+
 `terrain_statistics` describes a terrain over its whole grid and within those radii of the
 start. Grids finer than 0.125 m resample the procedural surface (linear interpolation), so a
 seed means the same hills at any spacing.
@@ -39,7 +44,8 @@ import os
 import struct
 import zipfile
 import zlib
-from dataclasses import asdict, dataclass, field
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal, get_args
@@ -71,7 +77,11 @@ REFERENCE_MESH = "data/hills_scaled.dae.xz"
 #: SHA-256 of the decompressed mesh, as in the reference repository (data/NOTICE.md).
 REFERENCE_MESH_SHA256 = "af8e502ce72b6387a66d8f5923cfcf04626b380594ab09a5ec4c1db52b5c54fe"
 #: The first key and value of a terrain .npz file's metadata.
-FILE_FORMAT = "evomorph.terrain/1"
+FILE_FORMAT = "evomorph.terrain/2"
+#: The format of terrain files written before `TerrainSpec` (refused, with how to remake them).
+EARLIER_FILE_FORMATS = ("evomorph.terrain/1",)
+#: The height scale of the reference mesh (the procedural field's 1.0).
+REFERENCE_ROUGHNESS = 1.0
 
 TerrainKind = Literal["plain", "rough", "reference"]
 TERRAIN_KINDS: tuple[str, ...] = get_args(TerrainKind)
@@ -97,30 +107,154 @@ class HillParameters:
 DEFAULT_HILLS = HillParameters()
 
 
-@dataclass(frozen=True, kw_only=True, eq=False)
-class Terrain:
-    """A height grid (m); see the module docstring.
+def _parameter(default: float, bound: limits.Bound) -> Any:
+    """A rough terrain's parameter: None for plain and reference; ``default`` (the config
+    schema's) where a rough spec leaves it out; held to ``bound``."""
+    return field(default=None, metadata={"default": default, "bound": bound})
 
-    ``heights_m``: (ny, nx) read-only float array; ``spacing_m``: grid step (m);
-    ``origin_m``: (x, y) of vertex [0, 0] (m), None: the grid is centred on the world origin;
-    ``roughness``: height scale (1.0 = reference); ``seed``: the generator seed (None: not
-    procedural); ``hills``: the generator's parameters; ``disc_radius_m``: radius (m) of the
-    rough disc around the start (None for plain).
+
+@dataclass(frozen=True, kw_only=True)
+class TerrainSpec:
+    """The one description of a terrain: a config entry, ``evomorph terrain --spec``, a
+    terrain file's metadata and a run's identity all hold it (`to_dict`, `from_dict`).
+
+    ``kind``: see the module docstring. The other fields are the procedural generator's
+    parameters (module docstring; lengths in m): None for plain and reference; for rough,
+    their default (the config schema's) where not given, each within its bound, the size a
+    multiple (>= 2) of the spacing and the grid within `evomorph.limits`' vertices and memory;
+    `InputError` naming the parameter. A new parameter is a field here (with its default and
+    bound), a key of the config schema's terrain and a line of docs/method.md; the generator
+    (`rough_terrain`) reads it from the spec.
     """
 
     kind: TerrainKind
-    heights_m: NDArray[np.float64]
-    spacing_m: float
-    origin_m: tuple[float, float] | None = None
-    roughness: float = 0.0
-    seed: int | None = None
-    hills: HillParameters | None = field(default=None)
-    disc_radius_m: float | None = None
+    #: side of the square field (m)
+    size_m: float | None = _parameter(
+        8.0, limits.Bound(low=0, open_low=True, high=limits.MAX_TERRAIN_SIZE_M, unit="m")
+    )
+    #: height scale (1.0 = the reference statistics, 0 = flat)
+    roughness: float | None = _parameter(1.0, limits.Bound(low=0, high=limits.MAX_ROUGHNESS))
+    #: grid step (m); finer than the 0.125 m lattice resamples it
+    spacing_m: float | None = _parameter(
+        LATTICE_M, limits.Bound(low=limits.MIN_SPACING_M, high=limits.MAX_SPACING_M, unit="m")
+    )
+    #: the generator's seed
+    seed: int | None = _parameter(1, limits.Bound(integer=True, low=0))
+    #: radius (m) of the rough disc around the start
+    disc_radius_m: float | None = _parameter(
+        REFERENCE_DISC_RADIUS_M,
+        limits.Bound(low=0, open_low=True, high=limits.MAX_TERRAIN_SIZE_M, unit="m"),
+    )
 
     def __post_init__(self) -> None:
         if self.kind not in TERRAIN_KINDS:
             allowed = ", ".join(repr(k) for k in TERRAIN_KINDS)
             raise InputError(f"terrain kind must be one of {allowed}, got {self.kind!r}")
+        if self.kind != "rough":
+            given = [f.name for f in _PARAMETERS if getattr(self, f.name) is not None]
+            if given:
+                raise InputError(
+                    f"kind {self.kind!r} ({_WHAT[self.kind]}) takes no {', '.join(given)}; "
+                    "only 'rough' has parameters"
+                )
+            return
+        for f in _PARAMETERS:
+            value = getattr(self, f.name)
+            value = f.metadata["default"] if value is None else value
+            if isinstance(value, np.integer | np.floating):
+                value = value.item()
+            bound: limits.Bound = f.metadata["bound"]
+            bound.check(value, f.name)
+            object.__setattr__(self, f.name, value if bound.integer else float(value))
+        _ = self.grid_side
+
+    @staticmethod
+    def bound(name: str) -> limits.Bound:
+        """The allowed values of the parameter ``name``."""
+        bound: limits.Bound = _FIELDS[name].metadata["bound"]
+        return bound
+
+    @classmethod
+    def from_dict(cls, data: Any) -> TerrainSpec:
+        """The spec that `to_dict` wrote: ``kind`` and, for rough, any of the parameters;
+        `InputError` for anything else."""
+        names = list(_FIELDS)
+        if not isinstance(data, Mapping) or "kind" not in data:
+            raise InputError(
+                f"a terrain spec is an object with the key kind (one of "
+                f"{', '.join(TERRAIN_KINDS)}) and, for rough, any of {', '.join(names[1:])}"
+            )
+        unknown = [repr(k) for k in data if k not in _FIELDS]
+        if unknown:
+            raise InputError(
+                f"unknown terrain key {', '.join(unknown)}; allowed: {', '.join(names)}"
+            )
+        return cls(**data)
+
+    def parameters(self) -> dict[str, Any]:
+        """The generator's parameters by name (none for plain and reference)."""
+        if self.kind != "rough":
+            return {}
+        return {f.name: getattr(self, f.name) for f in _PARAMETERS}
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``kind`` and the parameters."""
+        return {"kind": self.kind, **self.parameters()}
+
+    def describe(self) -> str:
+        """The terrain in words, e.g. "rough terrain, roughness 1, seed 3"."""
+        if self.kind == "rough":
+            return f"rough terrain, roughness {self.roughness:g}, seed {self.seed}"
+        return f"{self.kind} terrain" + (
+            " (the study's hills mesh)" if self.kind == "reference" else ""
+        )
+
+    @property
+    def grid_side(self) -> int:
+        """Vertices along each side of a rough spec's square grid (size / spacing + 1)."""
+        size, spacing = self.size_m, self.spacing_m
+        assert size is not None and spacing is not None, "only a rough spec has a grid"
+        cells = size / spacing
+        if abs(cells - round(cells)) > 1e-6 or round(cells) < 2:
+            raise InputError(
+                f"size_m ({size}) must be a multiple (>= 2) of spacing_m ({spacing}); "
+                f"e.g. {max(2, round(cells)) * spacing:g}"
+            )
+        n = int(round(cells)) + 1
+        check_grid_size(n, n, spacing)
+        return n
+
+    def build(self) -> Terrain:
+        """The terrain this spec describes (a rough one generated from its seed)."""
+        if self.kind == "plain":
+            return plain_terrain()
+        if self.kind == "reference":
+            return reference_terrain()
+        return rough_terrain(self)
+
+
+_FIELDS = {f.name: f for f in fields(TerrainSpec)}
+#: The generator's parameters, in the order of the fields.
+_PARAMETERS = tuple(f for f in _FIELDS.values() if f.name != "kind")
+_WHAT = {"plain": "a flat plane", "reference": "the study's hills mesh"}
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Terrain:
+    """A height grid (m) and the spec it was made from; see the module docstring.
+
+    ``spec``: what the terrain is (`TerrainSpec`); ``heights_m``: (ny, nx) read-only float
+    array; ``spacing_m``: grid step (m); ``origin_m``: (x, y) of vertex [0, 0] (m), None: the
+    grid is centred on the world origin; ``hills``: the generator's parameters (rough only).
+    """
+
+    spec: TerrainSpec
+    heights_m: NDArray[np.float64]
+    spacing_m: float
+    origin_m: tuple[float, float] | None = None
+    hills: HillParameters | None = field(default=None)
+
+    def __post_init__(self) -> None:
         heights = np.array(self.heights_m, dtype=np.float64)
         if heights.ndim != 2 or min(heights.shape) < 1:
             raise InputError(f"terrain heights must be a non-empty 2-D grid, got {heights.shape}")
@@ -139,6 +273,30 @@ class Terrain:
             if not (math.isfinite(x) and math.isfinite(y)):
                 raise InputError(f"terrain origin must be finite, got {self.origin_m!r} m")
             object.__setattr__(self, "origin_m", (x, y))
+
+    @property
+    def kind(self) -> TerrainKind:
+        """The spec's kind."""
+        return self.spec.kind
+
+    @property
+    def roughness(self) -> float:
+        """Height scale: the spec's for rough, the reference's 1.0, 0 for plain."""
+        if self.spec.roughness is not None:
+            return self.spec.roughness
+        return REFERENCE_ROUGHNESS if self.kind == "reference" else 0.0
+
+    @property
+    def seed(self) -> int | None:
+        """The generator's seed (None: not procedural)."""
+        return self.spec.seed
+
+    @property
+    def disc_radius_m(self) -> float | None:
+        """Radius (m) of the rough disc around the start (None for plain)."""
+        if self.spec.disc_radius_m is not None:
+            return self.spec.disc_radius_m
+        return REFERENCE_DISC_RADIUS_M if self.kind == "reference" else None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -230,25 +388,41 @@ class Terrain:
         heights = np.ascontiguousarray(self.heights_m, dtype="<f8")
         return hashlib.sha256(heights.tobytes()).hexdigest()
 
+    def identity(self) -> dict[str, Any]:
+        """What a run's state must match: the grid's kind, spacing, size and origin, the
+        height scale, seed and disc radius, any other parameter of the spec, the shape and a
+        SHA-256 of the heights."""
+        described = {
+            "kind": self.kind,
+            "spacing_m": float(self.spacing_m),
+            "size_m": float(self.size_m),
+            "origin_m": [self.origin_x_m, self.origin_y_m],
+            "roughness": float(self.roughness),
+            "seed": self.seed,
+            "disc_radius_m": self.disc_radius_m,
+        }
+        others = {k: v for k, v in self.spec.parameters().items() if k not in described}
+        return {
+            **described,
+            **others,
+            "shape": list(self.shape),
+            "heights_sha256": self.heights_sha256(),
+        }
+
     def metadata(self) -> dict[str, Any]:
         """JSON-ready description of the terrain (everything but the heights)."""
         return {
             "format": FILE_FORMAT,
-            "kind": self.kind,
-            "size_m": self.size_m,
-            "spacing_m": self.spacing_m,
-            "roughness": self.roughness,
-            "seed": self.seed,
+            "spec": self.spec.to_dict(),
             "shape": list(self.shape),
             "origin_m": [self.origin_x_m, self.origin_y_m],
-            "disc_radius_m": self.disc_radius_m,
             "hills": asdict(self.hills) if self.hills is not None else None,
         }
 
 
 def plain_terrain() -> Terrain:
     """The plain ground: a 1 × 1 zero grid (the simulator uses a plane)."""
-    return Terrain(kind="plain", heights_m=np.zeros((1, 1)), spacing_m=LATTICE_M)
+    return Terrain(spec=TerrainSpec(kind="plain"), heights_m=np.zeros((1, 1)), spacing_m=LATTICE_M)
 
 
 @functools.cache
@@ -270,12 +444,10 @@ def reference_terrain() -> Terrain:
         )
     grid = height_grid_from_collada(text, source=REFERENCE_MESH)
     return Terrain(
-        kind="reference",
+        spec=TerrainSpec(kind="reference"),
         heights_m=grid.heights_m,
         spacing_m=grid.spacing_m,
         origin_m=(grid.origin_x_m, grid.origin_y_m),
-        roughness=1.0,
-        disc_radius_m=REFERENCE_DISC_RADIUS_M,
     )
 
 
@@ -301,35 +473,6 @@ def check_grid_size(nx: int, ny: int, spacing_m: float) -> None:
         f"a terrain grid of {nx} × {ny} vertices spaced {spacing_m:g} m",
         "use a smaller size or a coarser spacing",
     )
-
-
-def check_rough_parameters(
-    *,
-    size_m: float,
-    roughness: float,
-    seed: int,
-    spacing_m: float,
-    disc_radius_m: float,
-) -> int:
-    """Check the parameters of `rough_terrain` without generating it (the bounds of
-    `evomorph.limits`, size a multiple of spacing, the grid's vertices and memory); the
-    number of vertices along each side. `InputError` naming the parameter."""
-    limits.check("terrains.*.size_m", size_m, "size_m")
-    limits.check("terrains.*.roughness", roughness, "roughness")
-    limits.check("terrains.*.spacing_m", spacing_m, "spacing_m")
-    limits.check("terrains.*.disc_radius_m", disc_radius_m, "disc_radius_m")
-    if isinstance(seed, np.integer):
-        seed = int(seed)
-    limits.check("terrains.*.seed", seed, "seed")
-    cells = size_m / spacing_m
-    if abs(cells - round(cells)) > 1e-6 or round(cells) < 2:
-        raise InputError(
-            f"size_m ({size_m}) must be a multiple (>= 2) of spacing_m ({spacing_m}); "
-            f"e.g. {max(2, round(cells)) * spacing_m:g}"
-        )
-    n = int(round(cells)) + 1
-    check_grid_size(n, n, float(spacing_m))
-    return n
 
 
 def _smoothed_noise(rng: np.random.Generator, n: int, sigma_cells: float) -> NDArray[np.float64]:
@@ -382,32 +525,23 @@ def _hills_on_lattice(
 
 
 def rough_terrain(
-    *,
-    size_m: float = 8.0,
-    roughness: float = 1.0,
-    seed: int,
-    spacing_m: float = LATTICE_M,
-    disc_radius_m: float = REFERENCE_DISC_RADIUS_M,
-    hills: HillParameters = DEFAULT_HILLS,
+    spec: TerrainSpec | None = None, /, *, hills: HillParameters = DEFAULT_HILLS, **parameters: Any
 ) -> Terrain:
-    """A seeded procedural field, ``size_m`` × ``size_m`` (m) centred on the start, rough over
-    a disc of radius ``disc_radius_m`` (m) around it (clipped by the field's border).
-
-    ``roughness`` scales every height (1.0 = the reference statistics, 0 = flat);
-    ``spacing_m`` ≤ 0.125 m must divide ``size_m``; bounds: `check_rough_parameters`.
-    Same arguments → identical array.
+    """The seeded procedural field of a rough ``spec`` (or of the `TerrainSpec` that
+    ``parameters`` give, e.g. ``rough_terrain(size_m=4.0, seed=3)``): a square centred on the
+    start, rough over a disc around it (clipped by the field's border). Same spec → identical
+    array.
     """
-    n = check_rough_parameters(
-        size_m=size_m,
-        roughness=roughness,
-        seed=seed,
-        spacing_m=spacing_m,
-        disc_radius_m=disc_radius_m,
-    )
-    spacing, rough, radius = float(spacing_m), float(roughness), float(disc_radius_m)
+    if spec is None:
+        spec = TerrainSpec(kind="rough", **parameters)
+    elif parameters or spec.kind != "rough":
+        raise ValueError("rough_terrain takes one rough spec, or its parameters")
+    n, spacing = spec.grid_side, spec.spacing_m
+    assert spacing is not None and spec.seed is not None and spec.disc_radius_m is not None
+    assert spec.roughness is not None
     extent = (n - 1) * spacing
     n_lat = int(math.ceil(extent / LATTICE_M - 1e-9)) + 1
-    lattice = _hills_on_lattice(n_lat, int(seed), radius, hills)
+    lattice = _hills_on_lattice(n_lat, spec.seed, spec.disc_radius_m, hills)
     if n_lat == n and abs(spacing - LATTICE_M) < 1e-12:
         heights = lattice
     else:  # resample the lattice surface (both centred on the origin) linearly
@@ -416,13 +550,7 @@ def rough_terrain(
         ii, jj = np.meshgrid(coords, coords, indexing="ij")
         heights = ndimage.map_coordinates(lattice, [ii, jj], order=1, mode="nearest")
     return Terrain(
-        kind="rough",
-        heights_m=rough * heights + 0.0,
-        spacing_m=spacing,
-        roughness=rough,
-        seed=int(seed),
-        hills=hills,
-        disc_radius_m=radius,
+        spec=spec, heights_m=spec.roughness * heights + 0.0, spacing_m=spacing, hills=hills
     )
 
 
@@ -553,23 +681,28 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike[str]) -> dict[str, An
     return stats
 
 
-def _metadata_number(meta: dict[str, Any], key: str, where: str) -> float:
-    value = meta.get(key)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{where}: metadata {key} must be a number, got {value!r}")
-    return value
-
-
-def _check_metadata(
-    meta: Any, heights: NDArray[np.float64], spacing: float, where: str
-) -> dict[str, Any]:
-    """The `Terrain` keywords of a terrain file's metadata, checked against its grid."""
-    if not isinstance(meta, dict) or meta.get("format") != FILE_FORMAT:
+def _check_format(meta: Any, where: str) -> None:
+    """`InputError` unless ``meta`` is a terrain file's metadata of this format."""
+    found = meta.get("format") if isinstance(meta, dict) else None
+    if found in EARLIER_FILE_FORMATS:
+        raise InputError(
+            f"{where}: written by an earlier evomorph (format {found!r}, not {FILE_FORMAT!r}); "
+            "write it again with evomorph terrain --spec"
+        )
+    if found != FILE_FORMAT:
         raise InputError(f"{where}: not an evomorph terrain (format {FILE_FORMAT!r})")
-    kind = meta.get("kind")
-    if kind not in TERRAIN_KINDS:
-        allowed = ", ".join(TERRAIN_KINDS)
-        raise InputError(f"{where}: metadata kind must be one of {allowed}, got {kind!r}")
+
+
+def _spec_of(meta: dict[str, Any], where: str) -> TerrainSpec:
+    try:
+        return TerrainSpec.from_dict(meta.get("spec"))
+    except InputError as exc:
+        raise InputError(f"{where}: metadata spec: {exc}") from None
+
+
+def _check_grid(heights: NDArray[np.float64], spacing: float, kind: str, where: str) -> None:
+    """The height grid of a ``kind`` terrain: 2-D, finite, a positive spacing; plain: the
+    1 × 1 zero grid; else at least 2 × 2 within `evomorph.limits` (vertices, memory, height)."""
     if heights.ndim != 2:
         raise InputError(f"{where}: heights_m must be a 2-D grid, got shape {heights.shape}")
     ny, nx = heights.shape
@@ -580,75 +713,85 @@ def _check_metadata(
     if kind == "plain":
         if heights.shape != (1, 1) or heights[0, 0] != 0:
             raise InputError(f"{where}: a plain terrain is the 1 × 1 zero grid")
-    else:
-        if ny < 2 or nx < 2:
-            raise InputError(f"{where}: heights_m must be at least 2 × 2, got {ny} × {nx}")
-        limits.check("terrains.*.spacing_m", spacing, f"{where}: spacing_m")
-        check_grid_size(nx, ny, spacing)
-        peak = float(np.max(np.abs(heights)))
-        if peak > limits.MAX_TERRAIN_HEIGHT_M:
-            raise InputError(
-                f"{where}: heights_m reaches {peak:g} m; allowed: |height| <= "
-                f"{limits.MAX_TERRAIN_HEIGHT_M:g} m"
-            )
+        return
+    if ny < 2 or nx < 2:
+        raise InputError(f"{where}: heights_m must be at least 2 × 2, got {ny} × {nx}")
+    TerrainSpec.bound("spacing_m").check(spacing, f"{where}: spacing_m")
+    check_grid_size(nx, ny, spacing)
+    peak = float(np.max(np.abs(heights)))
+    if peak > limits.MAX_TERRAIN_HEIGHT_M:
+        raise InputError(
+            f"{where}: heights_m reaches {peak:g} m; allowed: |height| <= "
+            f"{limits.MAX_TERRAIN_HEIGHT_M:g} m"
+        )
+
+
+def _check_spec_matches_grid(
+    spec: TerrainSpec,
+    meta: dict[str, Any],
+    heights: NDArray[np.float64],
+    spacing: float,
+    where: str,
+) -> None:
+    """The metadata's shape is the grid's, and a rough spec's grid (side and step) is it."""
+    ny, nx = heights.shape
     if meta.get("shape") != [ny, nx]:
         raise InputError(
             f"{where}: metadata shape {meta.get('shape')!r} does not match heights_m {[ny, nx]}"
         )
-    recorded = _metadata_number(meta, "spacing_m", where)
-    if not math.isclose(recorded, spacing, rel_tol=1e-12):
-        raise InputError(f"{where}: metadata spacing_m {recorded!r} is not spacing_m {spacing!r}")
-    size = _metadata_number(meta, "size_m", where)
-    expected = spacing * (max(nx, ny) - 1)
-    if not math.isclose(size, expected, rel_tol=1e-9, abs_tol=1e-12):
+    if spec.kind != "rough":
+        return
+    n, step = spec.grid_side, spec.spacing_m
+    assert step is not None
+    if (ny, nx) != (n, n) or not math.isclose(step, spacing, rel_tol=1e-12):
         raise InputError(
-            f"{where}: metadata size_m {size!r} does not match the grid: spacing × (n − 1) = "
-            f"{expected!r} m"
+            f"{where}: metadata spec describes a {n} × {n} grid spaced {step!r} m, but heights_m "
+            f"is {ny} × {nx} spaced {spacing!r} m"
         )
+
+
+def _finite_numbers(values: Any) -> bool:
+    return all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in values
+    )
+
+
+def _origin_of(meta: dict[str, Any], where: str) -> tuple[float, float] | None:
     origin = meta.get("origin_m")
-    if origin is not None and (
-        not isinstance(origin, list)
-        or len(origin) != 2
-        or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in origin
-        )
-    ):
+    if origin is None:
+        return None
+    if not isinstance(origin, list) or len(origin) != 2 or not _finite_numbers(origin):
         raise InputError(f"{where}: metadata origin_m must be [x, y] in m, got {origin!r}")
-    roughness = _metadata_number(meta, "roughness", where)
-    limits.check("terrains.*.roughness", roughness, f"{where}: metadata roughness")
-    seed = meta.get("seed")
-    if seed is not None:
-        limits.check("terrains.*.seed", seed, f"{where}: metadata seed")
-    radius = None
-    if meta.get("disc_radius_m") is not None:
-        radius = _metadata_number(meta, "disc_radius_m", where)
-    if radius is not None:
-        limits.check("terrains.*.disc_radius_m", radius, f"{where}: metadata disc_radius_m")
-    hills_data = meta.get("hills")
-    hills = None
-    if hills_data is not None:
-        fields = set(HillParameters.__dataclass_fields__)
-        if (
-            not isinstance(hills_data, dict)
-            or set(hills_data) != fields
-            or not all(
-                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                for v in hills_data.values()
-            )
-        ):
-            raise InputError(
-                f"{where}: metadata hills must give the numbers {', '.join(sorted(fields))}"
-            )
-        hills = HillParameters(**hills_data)
-    return {
-        "kind": kind,
-        "origin_m": None if origin is None else (float(origin[0]), float(origin[1])),
-        "roughness": float(roughness),
-        "seed": seed,
-        "hills": hills,
-        "disc_radius_m": None if radius is None else float(radius),
-    }
+    return (float(origin[0]), float(origin[1]))
+
+
+def _hills_of(meta: dict[str, Any], where: str) -> HillParameters | None:
+    data = meta.get("hills")
+    if data is None:
+        return None
+    names = set(HillParameters.__dataclass_fields__)
+    if not isinstance(data, dict) or set(data) != names or not _finite_numbers(data.values()):
+        raise InputError(
+            f"{where}: metadata hills must give the numbers {', '.join(sorted(names))}"
+        )
+    return HillParameters(**data)
+
+
+def _terrain_of_file(
+    meta: Any, heights: NDArray[np.float64], spacing: float, where: str
+) -> Terrain:
+    """The terrain of a file's metadata and arrays, each checked against the others."""
+    _check_format(meta, where)
+    spec = _spec_of(meta, where)
+    _check_grid(heights, spacing, spec.kind, where)
+    _check_spec_matches_grid(spec, meta, heights, spacing, where)
+    return Terrain(
+        spec=spec,
+        heights_m=heights,
+        spacing_m=spacing,
+        origin_m=_origin_of(meta, where),
+        hills=_hills_of(meta, where),
+    )
 
 
 #: What numpy and zipfile raise on a damaged .npz.
@@ -670,7 +813,7 @@ def load_terrain(path: str | os.PathLike[str]) -> Terrain:
     """Read a terrain written by `save_terrain`, checked: its arrays present, a grid of at
     least 2 × 2 (plain: the 1 × 1 zero grid) within `evomorph.limits`' size and memory,
     finite heights within ±`evomorph.limits.MAX_TERRAIN_HEIGHT_M`, and metadata that match
-    the grid (shape, spacing, size = spacing × (n − 1)). `InputError` naming the file."""
+    the grid (its shape; a rough spec's side and step). `InputError` naming the file."""
     src = Path(path)
     where = f"terrain file {src}"
     if not src.is_file():
@@ -695,10 +838,11 @@ def load_terrain(path: str | os.PathLike[str]) -> Terrain:
         raise InputError(f"{where}: {exc}") from None
     except _CORRUPT_NPZ as exc:
         raise InputError(f"{where}: unreadable or corrupt ({type(exc).__name__}: {exc})") from None
-    keywords = _check_metadata(meta, heights, spacing, where)
     try:
-        return Terrain(heights_m=heights, spacing_m=spacing, **keywords)
+        return _terrain_of_file(meta, heights, spacing, where)
     except InputError as exc:
+        if str(exc).startswith(where):
+            raise
         raise InputError(f"{where}: {exc}") from None
 
 

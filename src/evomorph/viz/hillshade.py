@@ -79,11 +79,7 @@ def terrain_map(terrain: Terrain) -> Figure:
     ax.imshow(rgb, origin="lower", extent=extent)
     ax.set_xlabel("x (m, east)")
     ax.set_ylabel("y (m, north)")
-    title = f"{terrain.kind} terrain"
-    if terrain.kind == "rough":
-        title += f", roughness {terrain.roughness:g}, seed {terrain.seed}"
-    elif terrain.kind == "reference":
-        title += " (the study's hills mesh)"
+    title = terrain.spec.describe()
     if terrain.disc_radius_m is not None:
         disc = Circle((0, 0), terrain.disc_radius_m, fill=False, linestyle=":", color="0.3")
         ax.add_patch(disc)
