@@ -19,7 +19,7 @@ import statistics
 
 from evomorph.body.modules import MAX_MODULES, ModuleType
 from evomorph.genome import body_space, develop_body, neat_random, random_state_for
-from evomorph.genome.neat_config import CPPN_REFERENCE_BUGS
+from evomorph.genome.operators import CPPN_REFERENCE_BUGS
 
 REFERENCE = {"n": 300, "core_only": 112, "at_cap": 186}
 

@@ -14,7 +14,7 @@ from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
 from evomorph.genome import body_output_names, body_space, develop_body, neat_random
 from evomorph.genome.body_cppn import develop_cppn
-from evomorph.genome.neat_config import CppnOperators, random_state_for
+from evomorph.genome.operators import CppnOperators, random_state_for
 
 B, H, LA = ModuleType.BRICK, ModuleType.HINGE, ModuleType.LINEAR_ACTUATOR
 DEFAULT = (B, H)

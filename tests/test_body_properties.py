@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 
+from body_mirror import mirror_left_right
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evomorph.body.descriptors import describe
-from evomorph.body.grid import mirror_left_right, place
+from evomorph.body.grid import place
 from evomorph.body.modules import MAX_MODULES, SLOTS, ModuleType
 from evomorph.body.tree import BodyError, BodyNode, parse_body
 

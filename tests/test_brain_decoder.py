@@ -16,7 +16,7 @@ from evomorph.brain.weights import CpgWeights, coupled_pairs, sdf_order, substra
 from evomorph.errors import InputError
 from evomorph.genome import brain_space, develop_brain, neat_random
 from evomorph.genome.brain_cppn import develop_brain_cppn
-from evomorph.genome.neat_config import random_state_for
+from evomorph.genome.operators import random_state_for
 from evomorph.sim.random_bodies import random_body
 
 SNAKE = {

@@ -10,7 +10,7 @@ import pytest
 
 from evomorph.errors import InputError
 from evomorph.genome.cppn import ACTIVATIONS
-from evomorph.genome.neat_config import CppnOperators, CppnSpace, neat_random, random_state_for
+from evomorph.genome.operators import CppnOperators, CppnSpace, neat_random, random_state_for
 
 
 def only(operator: str) -> dict[str, float]:

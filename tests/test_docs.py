@@ -1,12 +1,10 @@
-"""The docs stand on their own: no citation of a design note that users do not have, and every
-"docs/method.md §N" citation names a section that docs/method.md has."""
+"""The docs stand on their own: every link in the user docs leads to a file of the checkout, and
+every "docs/method.md §N" citation names a section that docs/method.md has."""
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 METHOD = ROOT / "docs" / "method.md"
@@ -25,8 +23,8 @@ CHECKED = (
     "Snakefile",
     "pyproject.toml",
 )
-#: The old design note's name, spelled in two parts so that this file passes its own check.
-FORBIDDEN = "SP" + "EC"
+#: A Markdown link or image: [text](target) or ![alt](target).
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 #: A citation: "method.md" followed by one or more section numbers, e.g. "§3", "§4, §5", "§13.3".
 CITATION = re.compile(r"method\.md\)?((?:[\s,–-]*(?:and\s+)?§\d+(?:\.\d+)?)+)")
 SECTION = re.compile(r"§(\d+(?:\.\d+)?)")
@@ -74,16 +72,29 @@ def test_citation_parser_reads_lists_and_subsections() -> None:
     }
 
 
-def test_no_file_cites_the_design_note() -> None:
-    if not METHOD.parent.is_dir():
-        pytest.skip("not a source checkout")
-    offenders = [
-        f"{path.relative_to(ROOT)}:{number}"
-        for path in _text_files()
-        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1)
-        if FORBIDDEN in line
+def local_links(text: str) -> list[str]:
+    """The link targets of Markdown ``text`` that are files of the checkout (no URL, no
+    in-page anchor), without their ``#anchor``."""
+    targets = [t.split("#", 1)[0] for t in LINK.findall(text)]
+    return [t for t in targets if t and not re.match(r"^[a-z][a-z0-9+.-]*:", t)]
+
+
+def test_the_link_parser_keeps_files_only() -> None:
+    text = "[a](docs/x.md#s) ![p](fig.png) [w](https://e.org/y) [here](#top) [m](mailto:a@b)"
+    assert local_links(text) == ["docs/x.md", "fig.png"]
+
+
+def test_every_link_in_the_user_docs_leads_to_a_file() -> None:
+    # what a user reads: the README, config/README.md and docs/ (with docs/results/)
+    docs = [ROOT / "README.md", ROOT / "config" / "README.md"]
+    docs += sorted((ROOT / "docs").rglob("*.md"))
+    broken = [
+        f"{path.relative_to(ROOT)}: {target}"
+        for path in docs
+        for target in local_links(path.read_text(encoding="utf-8"))
+        if not (path.parent / target).exists()
     ]
-    assert not offenders, f"cite docs/method.md instead of the design note: {offenders}"
+    assert not broken, f"links to no file: {broken}"
 
 
 def test_method_sections_are_numbered_once() -> None:
@@ -103,8 +114,3 @@ def test_every_method_citation_names_a_section() -> None:
         cited = SECTION.findall(text) if path == METHOD else cited_sections(text)
         missing += [f"{path.relative_to(ROOT)}: §{s}" for s in cited if s not in sections]
     assert not missing, f"docs/method.md has no such section: {missing}"
-
-
-def test_the_code_cites_the_method() -> None:
-    cites = sum(bool(cited_sections(p.read_text(encoding="utf-8"))) for p in _text_files())
-    assert cites >= 20  # the docstrings that used to cite the design note

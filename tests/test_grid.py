@@ -8,9 +8,10 @@ worked out by hand with (a×b) = (a_y b_z − a_z b_y, a_z b_x − a_x b_z, a_x 
 from __future__ import annotations
 
 import pytest
+from body_mirror import mirror_left_right
 from named_bodies import GRID_COLLISION
 
-from evomorph.body.grid import mirror_left_right, place
+from evomorph.body.grid import place
 from evomorph.body.modules import ModuleType
 from evomorph.body.tree import BodyError, parse_body
 

@@ -14,7 +14,7 @@ from evomorph.evolution import evolve
 from evomorph.evolution.selection import binary_tournament, select_parents, select_survivors
 from evomorph.evolution.settings import EvolutionSettings
 from evomorph.genome import body_space, neat_random
-from evomorph.genome.neat_config import CppnSpace, random_state_for
+from evomorph.genome.operators import CppnSpace, random_state_for
 
 
 def test_tournament_winner_is_the_fitter_of_two_draws_with_replacement():

@@ -59,10 +59,10 @@ rule compute_stats:
     conda:
         "../envs/evomorph.yaml"
     params:
-        a=lambda w: experiment(w).conditions[0],
-        b=lambda w: experiment(w).conditions[1],
-        title=lambda w: experiment(w).title,
-        headline=lambda w: experiment(w).headline,
+        a=experiment_a,
+        b=experiment_b,
+        title=experiment_title,
+        headline=experiment_headline,
         alpha=STUDY.analysis.alpha,
         streams=STUDY.evolution.random_streams,
     shell:
@@ -98,9 +98,9 @@ rule compare_with_paper:
         "../envs/evomorph.yaml"
     params:
         paper=paper_arg,
-        a=lambda w: experiment(w).conditions[0],
-        b=lambda w: experiment(w).conditions[1],
-        title=lambda w: experiment(w).title,
+        a=experiment_a,
+        b=experiment_b,
+        title=experiment_title,
         alpha=STUDY.analysis.alpha,
     shell:
         "evomorph compare-paper --stats {input.stats:q} --runs {input.runs:q} {params.paper}"

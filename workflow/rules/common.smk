@@ -20,13 +20,6 @@ SCHEMA = "workflow/schemas/config.schema.yaml"
 #: The study file read when no --configfile is given.
 DEFAULT_CONFIG = "config/config.yaml"
 RESULTS = "results"
-RUN_DIR = "results/runs/{condition}/seed_{seed}"
-RUN_FILES = (
-    "history.parquet",
-    "evaluations.parquet",
-    "final_population.json",
-    "best.json",
-)
 #: The state file of a run (resume after a kill): not an output, so a failed job keeps it.
 STATE_FILE = "state/state.json"
 FIGURE_FORMATS = ("png", "pdf")
@@ -76,10 +69,6 @@ def load_study(cfg):
 
 def seeds():
     return list(STUDY.seeds)
-
-
-def seed_index(seed):
-    return STUDY.seeds.index(int(seed))
 
 
 def run_file(condition, seed, name):
@@ -157,6 +146,29 @@ def experiment(wildcards):
     return STUDY.experiments[wildcards.experiment]
 
 
+def experiment_a(wildcards):
+    """The experiment's first condition (A)."""
+    return experiment(wildcards).conditions[0]
+
+
+def experiment_b(wildcards):
+    """The experiment's second condition (B)."""
+    return experiment(wildcards).conditions[1]
+
+
+def experiment_conditions(wildcards):
+    """The experiment's two conditions, space-separated (``--conditions A B``)."""
+    return " ".join(experiment(wildcards).conditions)
+
+
+def experiment_title(wildcards):
+    return experiment(wildcards).title
+
+
+def experiment_headline(wildcards):
+    return experiment(wildcards).headline
+
+
 def experiment_pattern():
     """A wildcard constraint matching the configured experiments only (so that
     `{experiment}.csv` cannot match `exp1_vs_paper.csv`)."""
@@ -188,6 +200,11 @@ def la_args(condition_name):
     la = config["conditions"][condition_name].get("linear_actuator", {})
     flags = {o.key: o.flag for o in LA_OVERRIDES}
     return " ".join(f"{flags[k]} {v}" for k, v in sorted(la.items()))
+
+
+def condition_la_args(wildcards):
+    """`la_args` of the rule's condition."""
+    return la_args(wildcards.condition)
 
 
 def best_args(wildcards):

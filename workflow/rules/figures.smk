@@ -18,8 +18,8 @@ rule plot_fitness:
     conda:
         "../envs/evomorph.yaml"
     params:
-        conditions=lambda w: " ".join(experiment(w).conditions),
-        title=lambda w: experiment(w).title,
+        conditions=experiment_conditions,
+        title=experiment_title,
         palette=palette_arg(),
     shell:
         "evomorph figures progression --measure fitness --progression {input.progression:q}"
@@ -47,8 +47,8 @@ rule plot_la_count:
     conda:
         "../envs/evomorph.yaml"
     params:
-        conditions=lambda w: " ".join(experiment(w).conditions),
-        title=lambda w: experiment(w).title,
+        conditions=experiment_conditions,
+        title=experiment_title,
         palette=palette_arg(),
     shell:
         "evomorph figures progression --measure linear_actuators"
@@ -79,8 +79,8 @@ rule plot_descriptor_progression:
     conda:
         "../envs/evomorph.yaml"
     params:
-        conditions=lambda w: " ".join(experiment(w).conditions),
-        title=lambda w: experiment(w).title,
+        conditions=experiment_conditions,
+        title=experiment_title,
         palette=palette_arg(),
     shell:
         "evomorph figures descriptor-progression --progression {input.progression:q}"
@@ -107,8 +107,8 @@ rule plot_descriptors:
     conda:
         "../envs/evomorph.yaml"
     params:
-        conditions=lambda w: " ".join(experiment(w).conditions),
-        title=lambda w: experiment(w).title,
+        conditions=experiment_conditions,
+        title=experiment_title,
         palette=palette_arg(),
     shell:
         "evomorph figures descriptors --runs {input.runs:q} --conditions {params.conditions}"
@@ -120,9 +120,7 @@ rule draw_best_bodies:
     """The best morphologies of a condition: the fittest of each run's last generation, the
     fittest few of those in one figure."""
     input:
-        populations=lambda w: [
-            run_file(w.condition, s, "final_population.json") for s in seeds()
-        ],
+        populations=condition_populations,
     output:
         png=report(
             "results/figures/best_{condition}.png",
@@ -140,7 +138,7 @@ rule draw_best_bodies:
     params:
         best=best_args,
         number=STUDY.analysis.best_per_condition,
-        la=lambda w: la_args(w.condition),
+        la=condition_la_args,
     shell:
         "evomorph figures best {params.best} --count {params.number} {params.la}"
         " --out {output.png:q} {output.pdf:q} > {log:q} 2>&1"

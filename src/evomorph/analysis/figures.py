@@ -12,8 +12,7 @@ Figures are built on `matplotlib.figure.Figure` (no pyplot state) in seaborn's s
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -21,38 +20,10 @@ import seaborn as sns
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from evomorph.analysis.io import FIGURE_FORMATS, save_figure
 from evomorph.analysis.paper import MEASURE_LABELS
 from evomorph.body.descriptors import DESCRIPTOR_NAMES
 from evomorph.errors import InputError
-
-DPI = 200
-
-
-@contextmanager
-def figure_style() -> Iterator[None]:
-    """seaborn's "whitegrid" style in its "paper" context, while a figure is drawn."""
-    with sns.axes_style("whitegrid"), sns.plotting_context("paper"):
-        yield
-
-
-def check_outputs(paths: Sequence[str | Path]) -> list[Path]:
-    """The output paths as `Path`s; `InputError` for an unknown suffix or a missing folder."""
-    if not paths:
-        raise InputError("no output file given")
-    out = []
-    for p in map(Path, paths):
-        if p.suffix.lower() not in FIGURE_FORMATS:
-            raise InputError(f"{p}: unsupported figure format {p.suffix!r}; use .png or .pdf")
-        if not p.parent.is_dir():
-            raise InputError(f"{p}: the folder {p.parent} does not exist")
-        out.append(p)
-    return out
-
-
-def save_figures(fig: Figure, paths: Sequence[str | Path]) -> list[Path]:
-    """Save ``fig`` to every path (PNG/PDF by suffix), atomically, with fixed metadata."""
-    return [save_figure(fig, out, dpi=DPI) for out in check_outputs(paths)]
+from evomorph.figure_style import check_outputs, figure_style, save_figures
 
 
 def condition_palette(conditions: Sequence[str]) -> dict[str, tuple[float, float, float]]:

@@ -64,7 +64,7 @@ from evomorph.files import (
 )
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
-from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
+from evomorph.genome.operators import CppnSpace, neat_random, state_from_json, state_to_json
 from evomorph.robot import BEST_RULE, Robot, fittest
 
 log = logging.getLogger("evomorph.evolve")

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, fields
 from evomorph import limits
 from evomorph.body.modules import ModuleType
 from evomorph.errors import InputError
-from evomorph.genome.neat_config import (
+from evomorph.genome.operators import (
     CPPN_REFERENCE_BUGS,
     CppnOperators,
     RandomState,

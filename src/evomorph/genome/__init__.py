@@ -3,7 +3,7 @@
 from evomorph.genome.body_cppn import body_choices, body_output_names, body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.cppn import ACTIVATIONS, Cppn
-from evomorph.genome.neat_config import CppnOperators, CppnSpace, neat_random, random_state_for
+from evomorph.genome.operators import CppnOperators, CppnSpace, neat_random, random_state_for
 
 __all__ = [
     "ACTIVATIONS",

@@ -33,7 +33,7 @@ from evomorph.body.modules import MAX_MODULES, SLOTS, ModuleType
 from evomorph.body.tree import BodyNode
 from evomorph.errors import InputError
 from evomorph.genome.cppn import Cppn
-from evomorph.genome.neat_config import CppnOperators, CppnSpace
+from evomorph.genome.operators import CppnOperators, CppnSpace
 
 #: Module types a body may contain besides the core, in the order of the type choices.
 BODY_MODULE_ORDER: tuple[ModuleType, ...] = (

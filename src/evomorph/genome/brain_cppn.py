@@ -22,7 +22,7 @@ from neat.genome import DefaultGenome
 from evomorph.body.grid import Body
 from evomorph.brain.weights import CpgWeights, coupled_pairs, sdf_order, substrate
 from evomorph.genome.cppn import Cppn
-from evomorph.genome.neat_config import CppnOperators, CppnSpace
+from evomorph.genome.operators import CppnOperators, CppnSpace
 
 BRAIN_INPUTS: tuple[str, ...] = ("bias", "x1", "y1", "z1", "x2", "y2", "z2")
 

@@ -2,7 +2,7 @@
 
 Every box of `evomorph.body.geometry.layout` is drawn as a shaded 3D box coloured by module
 type: core yellow, brick red, hinge green (servo darker), linear actuator cyan (rod darker).
-Files are written with `evomorph.analysis.io.save_figure` (atomically, with fixed metadata, so
+Files are written with `evomorph.figure_style.save_figure` (atomically, with fixed metadata, so
 that a rerun writes the same bytes).
 """
 
@@ -17,13 +17,13 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d import Axes3D
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from evomorph.analysis.io import save_figure
 from evomorph.body.colors import part_color
 from evomorph.body.geometry import PlacedBox, layout
 from evomorph.body.grid import Body, place
 from evomorph.body.load import load_body
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode
+from evomorph.figure_style import save_figure
 
 # The six faces of a box as indices into its eight corners (corner bit k = +half along axis k).
 _FACES = ((0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5))

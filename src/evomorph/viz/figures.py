@@ -16,10 +16,10 @@ import numpy as np
 from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
 
-from evomorph.analysis.figures import check_outputs, figure_style, save_figures
 from evomorph.body.modules import DEFAULT_CATALOGUE, ModuleCatalogue, ModuleType
 from evomorph.body.tree import BodyNode, parse_body
 from evomorph.errors import InputError
+from evomorph.figure_style import check_outputs, figure_style, save_figures
 from evomorph.robot import read_recorded_robot
 from evomorph.viz.drawing import draw_bodies, draw_body
 from evomorph.viz.hillshade import height_range_cm, hillshade

@@ -17,7 +17,7 @@ from matplotlib.colors import Colormap, LightSource, Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from evomorph.analysis.io import save_figure
+from evomorph.figure_style import save_figure
 
 if TYPE_CHECKING:
     from evomorph.sim.terrain import Terrain

@@ -1,4 +1,5 @@
-"""neat-python genomes with the reference's MultiNEAT operators on top of them.
+"""The genetic operators: neat-python genomes with the reference's MultiNEAT initial genome,
+mutation and crossover on top of them, and a run's random state and innovation tracker as JSON.
 
 `CppnSpace` holds one neat-python `DefaultGenomeConfig` (one per CPPN: body, brain) with its
 innovation tracker and node-key counter. neat-python is the genome container (node and link
