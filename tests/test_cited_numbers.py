@@ -1,5 +1,5 @@
-"""Every number that README.md and docs/results.md cite from the committed replication study,
-rebuilt from the committed files (docs/results/: runs.csv, progression.csv, tables/,
+"""Every number that README.md, docs/results.md and docs/performance.md cite from the committed
+replication study, rebuilt from the committed files (docs/results/: runs.csv, progression.csv, tables/,
 evolve_benchmarks.csv, provenance.md; config/replication.yaml), so that the text cannot drift
 from its data. Each claim: the file, a pattern whose groups are the cited numbers, and a function
 that recomputes them from the data (compared as the text rounds them)."""
@@ -280,7 +280,8 @@ CLAIMS: tuple[Claim, ...] = (
                    min(v for k, v in paper_results().experiment("exp2").p.items() if k != "size"),
                    max(v for k, v in paper_results().experiment("exp2").p.items() if k != "size"),
                    paper_results().experiment("exp2").p["size"]]),
-    Claim("README.md", r"whole runs on the AMD host \(wall time per run / (\d+), "
+    # --- docs/performance.md
+    Claim("docs/performance.md", r"whole runs on the AMD host \(wall time per run / (\d+), "
           r"`docs/results/evidence.md`\): ([\d.]+)–([\d.]+) s plain, ([\d.]+) s rough, "
           r"([\d.]+) s rough with LAs",
           lambda: [evaluations(study()),
@@ -290,8 +291,13 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("README.md", r"(\d+) runs\s+per condition, μ (\d+), λ (\d+), (\d+) generations",
           lambda: [len(study().seeds), study().evolution.population_size,
                    study().evolution.offspring_size, study().evolution.generations]),
-    Claim("README.md", r"\((\d+) core-hours, `docs/results/evidence.md`\)",
+    Claim("docs/performance.md", r"\((\d+) core-hours, `docs/results/evidence.md`\)",
           lambda: [paper_core_hours()]),
+    Claim("docs/performance.md", r"plain (\d+)–(\d+) s, rough (\d+)–(\d+) s a run",
+          lambda: [benchmarks().loc[~benchmarks()["condition"].str.startswith("rough"), "wall_s"].min(),
+                   benchmarks().loc[~benchmarks()["condition"].str.startswith("rough"), "wall_s"].max(),
+                   benchmarks().loc[benchmarks()["condition"].str.startswith("rough"), "wall_s"].min(),
+                   benchmarks().loc[benchmarks()["condition"].str.startswith("rough"), "wall_s"].max()]),
     Claim("docs/results/provenance.md", r"(\d+) wall times sum to ([\d,]+) s",
           lambda: [len(benchmarks()), benchmarks()["wall_s"].sum()]),
 )  # fmt: skip
@@ -318,17 +324,20 @@ def test_every_cited_number_is_rebuilt_from_the_committed_files(claim: Claim) ->
 
 
 def test_the_run_times_cited_are_provenance_md_s() -> None:
-    readme, results = (ROOT / "README.md").read_text(), (ROOT / "docs/results.md").read_text()
+    readme = (ROOT / "docs/performance.md").read_text()
+    results = (ROOT / "docs/results.md").read_text()
     cpu = _cpu_seconds()
     wall = re.search(r"\*\*(\d) h (\d+) min (\d+) s\*\* \(([\d,]+) s\)",
                      (RESULTS / "provenance.md").read_text())  # fmt: skip
     h, m, s, total = wall.groups()
     assert int(h) * 3600 + int(m) * 60 + int(s) == number(total)
     assert f"{cpu:,.0f} CPU-s" in readme and f"{cpu:,.0f} CPU-seconds" in results
-    assert f"{h} h {m} min {s} s" in readme and f"{h} h {m} min from a fresh clone" in results
+    assert (
+        f"**{h} h {m} min {s} s** wall" in readme and f"{h} h {m} min from a fresh clone" in results
+    )
 
 
 def test_no_normal_approximation_effect_range_remains() -> None:
-    for path in ("README.md", "docs/results.md", "docs/results/evidence.md"):
+    for path in ("README.md", "docs/results.md", "docs/performance.md", "docs/results/evidence.md"):
         text = (ROOT / path).read_text()
         assert not re.search(r"0\.85\s*(–|-|and)\s*0\.99", text), path

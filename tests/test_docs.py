@@ -114,3 +114,10 @@ def test_every_method_citation_names_a_section() -> None:
         cited = SECTION.findall(text) if path == METHOD else cited_sections(text)
         missing += [f"{path.relative_to(ROOT)}: §{s}" for s in cited if s not in sections]
     assert not missing, f"docs/method.md has no such section: {missing}"
+
+
+def test_the_readme_is_short_with_one_picture() -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 110
+    images = re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", text)
+    assert len(images) == 1 and (ROOT / images[0]).is_file()

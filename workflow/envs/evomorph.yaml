@@ -1,5 +1,5 @@
 # The software environment of every rule (`snakemake --sw-deployment-method conda`): the Python
-# and the package versions of requirements.lock, which the README's timings and the docs'
+# and the package versions of requirements.lock, which docs/performance.md's timings and the docs'
 # figures were measured with. Without --sw-deployment-method conda the rules use the current
 # environment, in which evomorph must be installed (the README's Quickstart).
 channels:
