@@ -16,8 +16,10 @@ $defs:
     type: object
     # The procedural keys (and their defaults) apply to rough only; a plain or reference
     # terrain takes no other key (unevaluatedProperties sees the keys of the branch taken).
-    # Bounds: evomorph.limits (config/README.md says why); rough_terrain also needs size_m to
-    # be a multiple of spacing_m and the grid to fit in memory (checked when the config loads).
+    # The rough keys, their defaults and bounds are those of evomorph.sim.terrain.TerrainSpec
+    # (tests/test_terrain.py checks that they agree; config/README.md says why); the spec also
+    # needs size_m to be a multiple of spacing_m and the grid to fit in memory (checked when the
+    # config loads).
     unevaluatedProperties: false
     required: [kind]
     properties:
