@@ -82,7 +82,7 @@ from evomorph.files import (
 )
 from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
-from evomorph.genome.neat_config import CppnSpace, neat_random, state_from_json, state_to_json
+from evomorph.genome.operators import CppnSpace, neat_random, state_from_json, state_to_json
 from evomorph.robot import BEST_RULE, Robot, fittest
 from evomorph.sim.diagnostics import COLUMNS as DIAGNOSTIC_COLUMNS
 from evomorph.sim.diagnostics import NOT_RUN_ROW, Diagnostics
