@@ -20,7 +20,7 @@ from evomorph.reference import ReferenceSwitches
 from evomorph.robot import Robot
 from evomorph.sim.diagnostics import Diagnostics, ValidityRule
 from evomorph.sim.evaluator import Evaluator, SimulationSettings, prepare, run_episode
-from evomorph.sim.terrain import Terrain, plain_terrain, reference_terrain
+from evomorph.sim.terrain import Terrain, TerrainSpec, plain_terrain, reference_terrain
 
 PLAIN = plain_terrain()
 SPAWN_BUG = ReferenceSwitches(bugs=frozenset({"spawn_ignores_terrain"}))
@@ -44,7 +44,8 @@ def _plateau(height_m: float) -> Terrain:
     """A 3 × 3 m field ``height_m`` high everywhere but one far corner vertex (0)."""
     heights = np.full((25, 25), height_m)
     heights[0, 0] = 0.0
-    return Terrain(kind="rough", heights_m=heights, spacing_m=0.125, roughness=1.0, seed=0)
+    spec = TerrainSpec(kind="rough", size_m=3.0, seed=0)
+    return Terrain(spec=spec, heights_m=heights, spacing_m=0.125)
 
 
 def test_a_snake_on_the_plain_is_not_flagged_and_its_diagnostics_are_plausible() -> None:

@@ -496,6 +496,8 @@ def _rewrite_npz(path: Path, **changes) -> None:
         ({"meta": {"spec": {"kind": "hills"}}}, "metadata spec: terrain kind must be one of"),
         ({"meta": {"spec": None}}, "metadata spec: a terrain spec is an object with the key kind"),
         ({"metadata": np.array('{"format": "evomorph.terrain/2", "spec": NaN}')}, "NaN"),
+        # a grid 10^28 m away, which made the environments figure's 3-D axes singular
+        ({"meta": {"origin_m": [-0.5, 1e28]}}, "allowed: x and y within ±64 m of the world"),
     ],
 )
 def test_terrain_files_are_validated_on_load(tmp_path, capsys, changes, named) -> None:

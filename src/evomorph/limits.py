@@ -50,6 +50,9 @@ MAX_ROUGHNESS = 10.0
 #: Largest |height| (m) of a terrain file's grid, far inside the world (100 m) in which a
 #: robot counts as not exploded.
 MAX_TERRAIN_HEIGHT_M = 10.0
+#: A terrain file's grid origin lies within this distance (m) of the world origin along x and y:
+#: the robots start at the world origin, and a grid farther than its largest size cannot reach them.
+MAX_TERRAIN_ORIGIN_M = MAX_TERRAIN_SIZE_M
 #: Most vertices of a terrain grid (1025 × 1025).
 MAX_GRID_VERTICES = 1025 * 1025
 #: What a simulation episode, or a terrain, may need in memory (bytes) before it starts.

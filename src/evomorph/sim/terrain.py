@@ -767,6 +767,11 @@ def _origin_of(meta: dict[str, Any], where: str) -> tuple[float, float] | None:
         return None
     if not isinstance(origin, list) or len(origin) != 2 or not _finite_numbers(origin):
         raise InputError(f"{where}: metadata origin_m must be [x, y] in m, got {origin!r}")
+    if any(abs(float(v)) > limits.MAX_TERRAIN_ORIGIN_M for v in origin):
+        raise InputError(
+            f"{where}: metadata origin_m {origin!r} m: allowed: x and y within "
+            f"±{limits.MAX_TERRAIN_ORIGIN_M:g} m of the world origin, where the robots start"
+        )
     return (float(origin[0]), float(origin[1]))
 
 
