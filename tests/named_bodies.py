@@ -59,3 +59,27 @@ OVERLAPPING = {
         }
     },
 }
+
+#: The core's right brick wraps round to the back, where a hinge (link 1) carries a second
+#: hinge whose servo (link 2) sits in the core's place (link 0): two links that no joint joins
+#: overlap, which the reference's rule rejects too.
+OVERLAP_ACROSS_LINKS = {
+    "type": "core",
+    "children": {
+        "right": {
+            "type": "brick",
+            "children": {
+                "right": {
+                    "type": "brick",
+                    "children": {
+                        "right": {
+                            "type": "hinge",
+                            "orientation": 90,
+                            "children": {"front": {"type": "hinge"}},
+                        }
+                    },
+                }
+            },
+        }
+    },
+}

@@ -10,6 +10,7 @@ import re
 import mujoco
 import numpy as np
 import pytest
+from named_bodies import OVERLAP_ACROSS_LINKS
 
 from evomorph.body.grid import place
 from evomorph.body.modules import DEFAULT_CATALOGUE, catalogue_for
@@ -220,30 +221,7 @@ def test_la_target_in_metres_reproduces_the_reference_bug() -> None:
 
 
 def test_invalid_robots_do_not_stop_the_batch() -> None:
-    # the core's right brick wraps round to the back, where the servo of a second hinge sits in
-    # the core's place: two links that no joint joins overlap
-    overlapping = parse_body(
-        {
-            "type": "core",
-            "children": {
-                "right": {
-                    "type": "brick",
-                    "children": {
-                        "right": {
-                            "type": "brick",
-                            "children": {
-                                "right": {
-                                    "type": "hinge",
-                                    "orientation": 90,
-                                    "children": {"front": {"type": "hinge"}},
-                                }
-                            },
-                        }
-                    },
-                }
-            },
-        }
-    )
+    overlapping = parse_body(OVERLAP_ACROSS_LINKS)  # two links that no joint joins overlap
     huge = Robot(
         SNAKE,
         CpgWeights(

@@ -8,7 +8,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from named_bodies import OVERLAPPING
+from named_bodies import OVERLAP_ACROSS_LINKS, OVERLAPPING
 
 from evomorph.body.geometry import layout
 from evomorph.body.grid import place
@@ -256,30 +256,6 @@ def test_the_spawn_clearance_and_the_bug_that_ignores_the_hills() -> None:
         assert _lowest_box_z(model) == pytest.approx(lowest, abs=1e-9)
 
 
-#: The core's right brick wraps round to the back, where a hinge (link 1) carries a second
-#: hinge whose servo (link 2) sits in the core's place (link 0): links 0 and 2 are not joined.
-ACROSS_LINKS = {
-    "type": "core",
-    "children": {
-        "right": {
-            "type": "brick",
-            "children": {
-                "right": {
-                    "type": "brick",
-                    "children": {
-                        "right": {
-                            "type": "hinge",
-                            "orientation": 90,
-                            "children": {"front": {"type": "hinge"}},
-                        }
-                    },
-                }
-            },
-        }
-    },
-}
-
-
 def test_only_links_that_no_joint_joins_reject_a_body() -> None:
     # the core and three bricks, one in the core's place: all four in the core's link, which
     # the reference never checks against itself; evomorph's earlier rule rejects it
@@ -287,7 +263,7 @@ def test_only_links_that_no_joint_joins_reject_a_body() -> None:
     assert body_problem(body, reference=ALL) is None
     earlier = catalogue_for(())
     assert "overlap" in body_problem(body, earlier, reference=NONE)
-    across = body_problem(place(parse_body(ACROSS_LINKS)), reference=ALL)
+    across = body_problem(place(parse_body(OVERLAP_ACROSS_LINKS)), reference=ALL)
     assert across is not None and "module 0 (core) and module 4" in across
 
 

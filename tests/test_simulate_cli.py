@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from named_bodies import OVERLAP_ACROSS_LINKS
 
 from evomorph.body.grid import place
 from evomorph.body.tree import parse_body
@@ -86,14 +87,7 @@ def test_rough_terrain_file(files, capsys) -> None:
 
 def test_overlapping_body_is_reported_invalid(files, capsys) -> None:
     path = Path(files["dir"]) / "overlap.json"
-    # the right brick's chain wraps round to the back, where a second hinge's servo sits in the
-    # core's place: two links that no joint joins overlap
-    hinges = {"type": "hinge", "orientation": 90, "children": {"front": {"type": "hinge"}}}
-    right = {
-        "type": "brick",
-        "children": {"right": {"type": "brick", "children": {"right": hinges}}},
-    }
-    path.write_text(json.dumps({"type": "core", "children": {"right": right}}))
+    path.write_text(json.dumps(OVERLAP_ACROSS_LINKS))  # two links no joint joins overlap
     code, lines, _ = _run([str(path), "--random-brain", "0", "--seconds", "1"], capsys)
     assert code == 0
     assert lines[0]["valid"] is False and "overlap" in lines[0]["reason"]

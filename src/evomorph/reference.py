@@ -178,5 +178,3 @@ class ReferenceSwitches:
 
 #: Evomorph's model before the reference's physics were added: every switch off.
 NONE = ReferenceSwitches(physics=frozenset(), bugs=frozenset())
-#: The authors' computation, as close as MuJoCo comes: every behaviour and every bug on.
-AS_RUN = ReferenceSwitches(physics=frozenset(PHYSICS), bugs=frozenset(BUGS))
