@@ -186,6 +186,15 @@ class AnalysisConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
+class AblationConfig:
+    """The model study's ablation: the experiment compared in each arm, and each arm's runs
+    table (arm name -> path, in the table's order)."""
+
+    experiment: str
+    arms: Mapping[str, str]
+
+
+@dataclass(frozen=True, kw_only=True)
 class StudyConfig:
     """A whole study, as validated from a config file."""
 
@@ -201,6 +210,8 @@ class StudyConfig:
     experiments: Mapping[str, ExperimentConfig]
     analysis: AnalysisConfig
     videos: VideosConfig
+    #: None where the config has no ``ablation`` section.
+    ablation: AblationConfig | None = None
 
     def condition(self, name: str) -> ConditionConfig:
         if name not in self.conditions:
@@ -273,6 +284,7 @@ def study_config_from_dict(data: Any) -> StudyConfig:
         experiments=experiments,
         analysis=AnalysisConfig(**cfg["analysis"]),
         videos=_videos(cfg["videos"]),
+        ablation=_ablation(cfg.get("ablation"), experiments),
     )
     _check_runs(study)
     return study
@@ -401,6 +413,26 @@ def _videos(vid: Mapping[str, Any]) -> VideosConfig:
         sheet_stills=vid["sheet_stills"],
         sheet_size=_pixels(vid["sheet_size"]),
     )
+
+
+def _ablation(
+    entry: Mapping[str, Any] | None, experiments: Mapping[str, ExperimentConfig]
+) -> AblationConfig | None:
+    """The ablation section, its experiment defined (and not named ``ablation``, whose table
+    would be the ablation's)."""
+    if entry is None:
+        return None
+    if entry["experiment"] not in experiments:
+        raise InputError(
+            f"config key ablation.experiment: unknown experiment {entry['experiment']!r}; "
+            f"defined: {', '.join(experiments) or 'none'}"
+        )
+    if "ablation" in experiments:
+        raise InputError(
+            "config key experiments.ablation: with an ablation section, no experiment may be "
+            "named ablation (results/tables/ablation.* is the ablation's table)"
+        )
+    return AblationConfig(experiment=entry["experiment"], arms=dict(entry["arms"]))
 
 
 def run_settings(config: Mapping[str, Any], condition: str) -> dict[str, Any]:

@@ -106,3 +106,46 @@ rule compare_with_paper:
         "evomorph compare-paper --stats {input.stats:q} --runs {input.runs:q} {params.paper}"
         " --conditions {params.a} {params.b} --title {params.title:q} --alpha {params.alpha}"
         " --out-csv {output.csv:q} --out-md {output.md:q} > {log:q} 2>&1"
+
+
+rule compare_arms:
+    """The model study's ablation: one experiment's rank-sum p and Cliff's delta (95 % CI) in
+    each arm (its committed runs table) beside the paper's p and the |delta| it implies, as a
+    table and a forest plot."""
+    input:
+        unpack(ablation_runs),
+    output:
+        csv=report(
+            "results/tables/ablation.csv",
+            caption="../../report/ablation.rst",
+            category="Tables",
+            labels={"table": "ablation: the experiment in each arm"},
+        ),
+        md="results/tables/ablation.md",
+        png="results/figures/ablation.png",
+        pdf="results/figures/ablation.pdf",
+    log:
+        "logs/compare_arms/compare_arms.log",
+    benchmark:
+        "benchmarks/compare_arms/compare_arms.tsv"
+    conda:
+        "../envs/evomorph.yaml"
+    params:
+        arms=ablation_arm_args,
+        a=ablation_a,
+        b=ablation_b,
+        paper=ablation_paper_arg,
+        title=ablation_title,
+        alpha=STUDY.analysis.alpha,
+    shell:
+        "evomorph ablation {params.arms} --conditions {params.a} {params.b} {params.paper}"
+        " --title {params.title:q} --alpha {params.alpha}"
+        " --out-csv {output.csv:q} --out-md {output.md:q}"
+        " --out-figure {output.png:q} {output.pdf:q} > {log:q} 2>&1"
+
+
+rule ablation:
+    """The ablation's table and forest plot alone (reads the arms' committed runs tables; no
+    evolution)."""
+    input:
+        ablation_outputs(),

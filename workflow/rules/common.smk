@@ -2,6 +2,7 @@
 
 import json
 import re
+import shlex
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
@@ -240,7 +241,61 @@ def all_outputs():
     out += figure_paths("environments") + figure_paths("modules")
     out += figure_paths("ea_parameters")
     out += [f"{RESULTS}/tables/ea_parameters.md", f"{RESULTS}/tables/ea_parameters.tex"]
-    return out
+    return out + ablation_outputs()
+
+
+# --- the model study's ablation (analysis.smk) ---------------------------------------------
+
+
+def ablation_outputs():
+    """The ablation's table and forest plot where the config has an `ablation` section."""
+    if STUDY.ablation is None:
+        return []
+    tables = [f"{RESULTS}/tables/ablation.{ext}" for ext in ("csv", "md")]
+    return tables + figure_paths("ablation")
+
+
+def ablation_experiment():
+    return STUDY.experiments[STUDY.ablation.experiment]
+
+
+def ablation_a(wildcards):
+    """The ablation experiment's first condition (A)."""
+    return ablation_experiment().conditions[0]
+
+
+def ablation_b(wildcards):
+    """The ablation experiment's second condition (B)."""
+    return ablation_experiment().conditions[1]
+
+
+def ablation_title(wildcards):
+    return ablation_experiment().title
+
+
+def ablation_runs(wildcards):
+    """Each arm's runs table, named by its arm; a missing file stops the workflow with the
+    arm, its config key and the path."""
+    for arm, path in STUDY.ablation.arms.items():
+        if not Path(path).is_file():
+            raise WorkflowError(
+                f"config key ablation.arms.{arm}: {path}: no such file (arm {arm}'s runs "
+                f"table, docs/results/arms/ARM/runs.csv from that arm's study)"
+            )
+    return dict(STUDY.ablation.arms)
+
+
+def ablation_arm_args(wildcards):
+    """``--arm NAME RUNS.csv`` for every arm, in the config's order."""
+    return " ".join(
+        f"--arm {arm} {shlex.quote(path)}" for arm, path in STUDY.ablation.arms.items()
+    )
+
+
+def ablation_paper_arg(wildcards):
+    """``--paper KEY`` where the ablation's experiment is the paper's, else ''."""
+    key = ablation_experiment().paper
+    return f"--paper {key}" if key else ""
 
 
 def default_outputs():

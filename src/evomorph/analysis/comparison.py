@@ -231,12 +231,21 @@ def _p_text(p: float, reported: bool = True) -> str:
     return format_p_markdown(p) if reported else "—"
 
 
-def _ci_text(effect: float, low: float, high: float) -> str:
+def effect_ci_text(effect: float, low: float, high: float) -> str:
+    """A Cliff's delta with its CI, "+0.42 [+0.10, +0.70]" ("n/a" for NaN)."""
     if math.isnan(effect):
         return "n/a"
     if math.isnan(low):
         return f"{effect:+.2f}"
     return f"{effect:+.2f} [{low:+.2f}, {high:+.2f}]"
+
+
+def paper_delta_text(row: dict) -> str:
+    """The |delta| range that the paper's p implies (``paper_delta_low`` … ``paper_delta_high``
+    of a comparison row), "0.780–0.830", or one value where a single U gives it."""
+    if row["paper_u_low"] == row["paper_u_high"]:
+        return f"{row['paper_delta_high']:.3f}"
+    return f"{row['paper_delta_low']:.3f}–{row['paper_delta_high']:.3f}"
 
 
 def consistent_variants(row: dict) -> str:
@@ -304,11 +313,7 @@ def comparison_markdown(comparison: pd.DataFrame, spec: ComparisonSpec) -> str:
                 if r["paper_u_low"] == r["paper_u_high"]
                 else f"{r['paper_u_low']:.0f}–{r['paper_u_high']:.0f}"
             )
-            d = (
-                f"{r['paper_delta_high']:.3f}"
-                if r["paper_u_low"] == r["paper_u_high"]
-                else f"{r['paper_delta_low']:.3f}–{r['paper_delta_high']:.3f}"
-            )
+            d = paper_delta_text(r)
             facts = [u, d, str(r["paper_attainable"]), str(r["paper_fewer_runs"])]
         else:
             facts = ["—"] * 4
@@ -317,7 +322,7 @@ def comparison_markdown(comparison: pd.DataFrame, spec: ComparisonSpec) -> str:
         cells += [
             _p_text(r["rank_sum_p"]),
             str(r["rank_sum_verdict"]),
-            _ci_text(
+            effect_ci_text(
                 r["rank_sum_effect"], r["rank_sum_effect_ci_low"], r["rank_sum_effect_ci_high"]
             ),
             str(r["rank_sum_agreement"]),

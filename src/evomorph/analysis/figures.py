@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 import seaborn as sns
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -210,4 +211,67 @@ def plot_parameter_table(rows: Sequence[tuple[str, str]], out: Sequence[str | Pa
         if row == 0:
             cell.set_text_props(fontweight="bold")
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.98)
+    return save_figures(fig, paths)
+
+
+#: The arms' markers in the ablation's forest plot, in the order of the arms.
+ARM_MARKERS: tuple[str, ...] = ("o", "s", "D", "^", "v", "P", "X", "*", "<", ">")
+#: The band of the paper's implied |delta|: its colour, and its least width (delta units), so
+#: that a range of one value (a single U) shows.
+BAND_COLOR, BAND_MIN_WIDTH = "0.55", 0.02
+
+
+def plot_ablation(
+    table: pd.DataFrame, arms: Sequence[str], out: Sequence[str | Path], *, title: str = ""
+) -> list[Path]:
+    """The ablation as a forest plot: a row per measure (`evomorph.analysis.ablation.
+    ablation_table`), in it per arm Cliff's delta A − B as a mark and its 95 % CI as a line
+    (one colour and marker per arm), and the |delta| range that the paper's p implies shaded
+    on both sides of 0 (the paper states no direction), at least `BAND_MIN_WIDTH` wide."""
+    from matplotlib.patches import Patch
+
+    paths = check_outputs(out)
+    _require(table, ["label", "paper_delta_low", "paper_delta_high"], "ablation")
+    for arm in arms:
+        _require(
+            table, [f"{arm}_{f}" for f in ("delta", "delta_ci_low", "delta_ci_high")], "ablation"
+        )
+    palette = condition_palette(arms)
+    rows = table.reset_index(drop=True)
+    step = 0.7 / max(len(arms), 1)
+    with figure_style():
+        fig = Figure(figsize=(6.4, 1.0 + 0.55 * len(rows)))
+        ax = fig.add_subplot()
+        for y, r in enumerate(rows.to_dict("records")):
+            low, high = r["paper_delta_low"], r["paper_delta_high"]
+            if not pd.isna(low):
+                pad = max(0.0, BAND_MIN_WIDTH - (high - low)) / 2
+                for a, b in ((low - pad, high + pad), (-high - pad, -low + pad)):
+                    ax.fill_betweenx([y - 0.42, y + 0.42], a, b, color=BAND_COLOR, alpha=0.5, lw=0)
+            for k, arm in enumerate(arms):
+                yk = y - 0.35 + step * (k + 0.5)
+                delta = r[f"{arm}_delta"]
+                lo, hi = r[f"{arm}_delta_ci_low"], r[f"{arm}_delta_ci_high"]
+                if not pd.isna(lo):
+                    ax.plot([lo, hi], [yk, yk], color=palette[arm], lw=1.2)
+                ax.plot(
+                    [delta], [yk], marker=ARM_MARKERS[k % len(ARM_MARKERS)], color=palette[arm],
+                    ms=4.5, ls="none",
+                )  # fmt: skip
+        ax.axvline(0.0, color="0.3", lw=0.8)
+        ax.set_yticks(range(len(rows)), [str(v) for v in rows["label"]], fontsize=8)
+        ax.set_ylim(len(rows) - 0.5, -0.5)
+        ax.set_xlim(-1.05, 1.05)
+        ax.set_xlabel("Cliff's delta A − B, 95 % bootstrap CI")
+        handles: list[Artist] = [
+            ax.plot([], [], marker=ARM_MARKERS[k % len(ARM_MARKERS)], color=palette[arm],
+                    ls="-", lw=1.2, ms=4.5)[0]
+            for k, arm in enumerate(arms)
+        ]  # fmt: skip
+        handles.append(Patch(color=BAND_COLOR, alpha=0.5))
+        labels = [*arms, "|δ| the paper's p implies"]
+        ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        if title:
+            ax.set_title(title)
+        fig.tight_layout()
     return save_figures(fig, paths)

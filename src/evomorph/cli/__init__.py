@@ -2,8 +2,8 @@
 
 Each module registers its commands' parsers next to their handlers: `body` (describe, draw),
 `terrain`, `simulate`, `evolve`, `check_config`, `analysis` (aggregate, stats,
-compare-paper), `figures` (figures KIND), `render` (render, view); `parser` holds the parser
-class and the bounded number types, `options` the flags several commands share.
+compare-paper, ablation), `figures` (figures KIND), `render` (render, view); `parser` holds the
+parser class and the bounded number types, `options` the flags several commands share.
 
 Every subcommand exits with status 2 and one line on stderr for bad input (a bad flag too:
 every number a flag takes is held to the bounds of `evomorph.limits`, as the config key it
@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: The arguments that name output files (``evolve --out`` is a folder).
-_OUTPUT_ARGS = ("out", "out_runs", "out_progression", "out_csv", "out_md", "out_tex")
+_OUTPUT_ARGS = ("out", "out_runs", "out_progression", "out_csv", "out_md", "out_tex", "out_figure")
 
 
 def _check_outputs(args: argparse.Namespace) -> None:

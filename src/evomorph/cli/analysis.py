@@ -1,6 +1,6 @@
-"""``evomorph aggregate``, ``stats`` and ``compare-paper``: the records of a study's runs as
-tables, the Wilcoxon tests of an experiment, and those side by side with the paper's
-(docs/method.md §13)."""
+"""``evomorph aggregate``, ``stats``, ``compare-paper`` and ``ablation``: the records of a
+study's runs as tables, the Wilcoxon tests of an experiment, those side by side with the
+paper's (docs/method.md §13), and one experiment's tests in several arms of a model study."""
 
 from __future__ import annotations
 
@@ -20,10 +20,11 @@ if TYPE_CHECKING:
 
 
 def add_parsers(sub: Subparsers) -> None:
-    """Register ``aggregate``, ``stats`` and ``compare-paper``."""
+    """Register ``aggregate``, ``stats``, ``compare-paper`` and ``ablation``."""
     _add_aggregate(sub)
     _add_stats(sub)
     _add_compare_paper(sub)
+    _add_ablation(sub)
 
 
 def _add_aggregate(sub: Subparsers) -> None:
@@ -221,3 +222,63 @@ def _compare_paper(args: argparse.Namespace) -> None:
     runs = read_aggregate_table(args.runs, "runs") if args.runs else None
     comparison = compare_with_paper(stats, paper, alpha=args.alpha, runs=runs, conditions=(a, b))
     write_comparison(comparison, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))
+
+
+def _add_ablation(sub: Subparsers) -> None:
+    p = sub.add_parser(
+        "ablation",
+        help="one experiment's rank-sum p and Cliff's delta in each arm, beside the paper's "
+        "(table and forest plot)",
+    )
+    p.add_argument(
+        "--arm",
+        nargs=2,
+        action="append",
+        required=True,
+        metavar=("NAME", "RUNS.csv"),
+        help="an arm: its name (letters, digits, _) and its runs table from `evomorph "
+        "aggregate` (repeat; the table's order)",
+    )
+    p.add_argument("--conditions", nargs=2, required=True, metavar=("A", "B"))
+    p.add_argument(
+        "--paper",
+        metavar="KEY",
+        help="the paper's experiment (exp1, exp2); leave out for one the paper did not run",
+    )
+    p.add_argument("--title", default="")
+    p.add_argument("--alpha", type=number("analysis.alpha"), default=0.05)
+    p.add_argument("--out-csv", required=True, metavar="ABLATION.csv")
+    p.add_argument("--out-md", required=True, metavar="ABLATION.md")
+    p.add_argument(
+        "--out-figure", nargs="+", required=True, metavar="FILE", help="the forest plot: .png/.pdf"
+    )
+    p.set_defaults(func=_ablation)
+
+
+def _ablation(args: argparse.Namespace) -> None:
+    import re
+    from pathlib import Path
+
+    from evomorph.analysis.ablation import AblationSpec, ablation_table, read_arms, write_ablation
+    from evomorph.analysis.figures import plot_ablation
+    from evomorph.analysis.paper import paper_results
+
+    a, b = _two_conditions(args)
+    arms: dict[str, Path] = {}
+    for name, path in args.arm:
+        if not re.fullmatch(r"[A-Za-z0-9_]+", name):
+            raise InputError(f"--arm {name} {path}: NAME may have letters, digits and _ only")
+        if name in arms:
+            raise InputError(f"--arm {name} is given twice ({arms[name]} and {path})")
+        arms[name] = Path(path)
+    spec = AblationSpec(
+        title=args.title or f"{a} vs. {b}",
+        condition_a=a,
+        condition_b=b,
+        alpha=args.alpha,
+        paper=paper_results().experiment(args.paper) if args.paper else None,
+        arms=arms,
+    )
+    table = ablation_table(read_arms(spec), spec)
+    write_ablation(table, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))
+    plot_ablation(table, list(arms), args.out_figure, title=spec.title)

@@ -382,3 +382,26 @@ properties:
         type: integer
         minimum: 1
         default: 10
+  ablation:
+    description: >-
+      the model study's ablation (results/tables/ablation.csv, .md, results/figures/ablation.png,
+      .pdf): one experiment of this config in each arm of the study, each arm's runs table
+      committed by its own run of the workflow
+    type: object
+    additionalProperties: false
+    required: [experiment, arms]
+    properties:
+      experiment:
+        description: the name of an entry of experiments, whose conditions and paper key it takes
+        $ref: "#/$defs/name"
+      arms:
+        description: >-
+          arm name -> that arm's runs.csv (`evomorph aggregate`), relative to the workflow's
+          folder, in the order of the table's columns
+        type: object
+        minProperties: 1
+        propertyNames:
+          $ref: "#/$defs/name"
+        additionalProperties:
+          type: string
+          minLength: 1
