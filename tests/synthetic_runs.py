@@ -90,3 +90,21 @@ def write_run(
         final["software"] = software
     (run_dir / "final_population.json").write_text(json.dumps(final))
     return path
+
+
+def write_runs_table(path: Path, values: dict[str, list[float]]) -> Path:
+    """A runs table (`evomorph aggregate --out-runs`) with one row per value of each condition
+    (seeds 1, 2, … in order), every descriptor and the mean fitness of a run set to that
+    value; the other columns fixed."""
+    rows = []
+    for condition, column in values.items():
+        for index, value in enumerate(column):
+            row = {"condition": condition, "seed": index + 1, "seed_index": index}
+            row |= {"generation": 1, "population": 4, "invalid": 0}
+            row |= {"mean_fitness": value, "max_fitness": value}
+            row |= {name: value for name in DESCRIPTOR_NAMES}
+            row |= {name: 0 for name in COUNT_NAMES}
+            rows.append(row)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows).to_csv(path, index=False)
+    return path

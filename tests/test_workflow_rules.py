@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 import yaml
 from matplotlib.image import imread
-from synthetic_runs import write_run
+from synthetic_runs import write_run, write_runs_table
 
 from evomorph.analysis.aggregate import RunSource, aggregate_runs
 from evomorph.analysis.io import write_csv_atomic
@@ -338,6 +338,56 @@ def test_compare_with_paper(project: Path) -> None:
     assert exp3.empty and "rank_sum_agreement" in exp3.columns
     md = (project / "results/tables/exp3_vs_paper.md").read_text()
     assert "The paper did not run this experiment" in md
+
+
+def _with_ablation(project: Path, arms: dict[str, str]) -> Path:
+    """The tiny config with an ablation section: its exp2 in the ``arms`` (name -> path)."""
+    cfg = yaml.safe_load(TINY.read_text())
+    cfg["ablation"] = {"experiment": "exp2", "arms": arms}
+    path = project / "ablation.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return path
+
+
+def test_compare_arms(project: Path) -> None:
+    # 3 v 3 runs, every measure alike: separated (U = 0, delta -1, R's exact p = 2/20) and
+    # mixed (A > B in 5 of 9 pairs, A < B in 4: delta 1/9, p = 1).
+    a, b = "plain_nola", "rough_nola"
+    write_runs_table(project / "arms/sep/runs.csv", {a: [0.1, 0.2, 0.3], b: [0.4, 0.5, 0.6]})
+    write_runs_table(project / "arms/mixed/runs.csv", {a: [0.1, 0.4, 0.6], b: [0.2, 0.3, 0.5]})
+    arms = {"sep": "arms/sep/runs.csv", "mixed": "arms/mixed/runs.csv"}
+    config = _with_ablation(project, arms)
+    # The default target of a config with the section has it; of one without, not.
+    assert _jobs(_snakemake(project, "-n", configfile=config)).get("compare_arms") == 1
+    assert "compare_arms" not in _jobs(_snakemake(project, "-n"))
+    _snakemake(
+        project, "ablation", "--allowed-rules", "compare_arms", "ablation", configfile=config
+    )
+    table = pd.read_csv(project / "results/tables/ablation.csv").set_index("measure")
+    assert list(table.columns[:2]) == ["label", "paper_p"]
+    assert table["sep_p"].tolist() == pytest.approx([0.1] * 9)
+    assert table["mixed_delta"].tolist() == pytest.approx([1 / 9] * 9)
+    assert table.loc["limbs", "paper_p"] == pytest.approx(8.3e-8)  # exp2 is the paper's
+    md = (project / "results/tables/ablation.md").read_text()
+    assert "sep: arms/sep/runs.csv (3 v 3 runs); mixed: arms/mixed/runs.csv" in md
+    _check_png(project / "results/figures/ablation.png", min_width=800)
+    assert (project / "logs/compare_arms/compare_arms.log").exists()
+
+
+def test_a_missing_arm_file_stops_the_workflow_naming_the_arm_key_and_path(project) -> None:
+    write_runs_table(project / "arms/sep/runs.csv", {"plain_nola": [1, 2], "rough_nola": [3, 4]})
+    config = _with_ablation(project, {"sep": "arms/sep/runs.csv", "v9": "arms/v9/runs.csv"})
+    result = _snakemake(project, "-n", "ablation", configfile=config, check=False)
+    assert result.returncode != 0
+    output = result.stderr + result.stdout  # Snakemake prints the input function's error
+    assert "config key ablation.arms.v9: arms/v9/runs.csv: no such file" in output
+    cfg = yaml.safe_load(config.read_text())
+    cfg["ablation"]["experiment"] = "exp9"
+    config.write_text(yaml.safe_dump(cfg))
+    result = _snakemake(project, "-n", "ablation", configfile=config, check=False)
+    assert result.returncode != 0
+    output = result.stderr + result.stdout
+    assert "config key ablation.experiment: unknown experiment 'exp9'" in output
 
 
 # -- figures ------------------------------------------------------------------------------
