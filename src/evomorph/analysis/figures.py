@@ -240,7 +240,7 @@ def plot_ablation(
     rows = table.reset_index(drop=True)
     step = 0.7 / max(len(arms), 1)
     with figure_style():
-        fig = Figure(figsize=(6.4, 1.0 + 0.55 * len(rows)))
+        fig = Figure(figsize=(6.4, 1.0 + max(0.55, 0.13 * len(arms)) * len(rows)))
         ax = fig.add_subplot()
         for y, r in enumerate(rows.to_dict("records")):
             low, high = r["paper_delta_low"], r["paper_delta_high"]
