@@ -38,8 +38,11 @@ def test_an_arm_is_the_replications_design_with_its_own_model(arm: str) -> None:
     left_out, experiments, generations = ARMS[arm]
     path = ROOT / "config/arms" / f"{arm}.yaml"
     data, replication = read_yaml(path), read_yaml(ROOT / "config/replication.yaml")
-    for key in ("seeds", "threads", "simulation", "terrains", "analysis"):
+    for key in ("seeds", "threads", "terrains", "analysis"):
         assert data[key] == replication[key], key
+    # As in the reference, which had no validity rule: flagged evaluations keep their fitness.
+    validity = {"enabled": False, "max_penetration_m": 0.02}
+    assert data["simulation"] == {**replication["simulation"], "validity": validity}
     assert data["evolution"] == {**replication["evolution"], "generations": generations}
     assert tuple(data["experiments"]) == experiments
     for name, experiment in data["experiments"].items():

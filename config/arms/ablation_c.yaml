@@ -1,6 +1,7 @@
 # Arm ablation_c of the model study (config/README.md, "Arms"): the replication's design
 # (config/replication.yaml: 20 seeds, mu 30, lambda 15, 50 generations, 30 s evaluations,
-# the reference hills; the same simulation block, its validity rule included) with one
+# the reference hills; the same simulation block, but with the validity rule off, as in
+# config/as_run.yaml: the reference had none) with one
 # model: the as_run arm without spawn_clearance, joined_links_overlap, module_geometry and
 # la_plate (every bug on): what the reference's placements, plate, spawn height and overlap
 # rule do. Experiment 2 only. The arms differ only in their reference section. Run it in a
@@ -32,6 +33,13 @@ simulation:
   target_angle_deg: 60.0
   steering: true
   fitness_cap: 50.0
+  # The reference had no validity rule: flagged evaluations keep their fitness, and
+  # evaluations.parquet's column flagged says which the rule would have made invalid. The
+  # arms of this folder differ from each other only in their reference section, and from
+  # the default arm (config/replication.yaml) also in this rule.
+  validity:
+    enabled: false
+    max_penetration_m: 0.02
 
 terrains:
   plain:

@@ -1,10 +1,11 @@
 # Arm as_run of the model study (config/README.md, "Arms"): the replication's design
 # (config/replication.yaml: 20 seeds, mu 30, lambda 15, 50 generations, 30 s evaluations,
-# the reference hills; the same simulation block, its validity rule included) with one
+# the reference hills; the same simulation block, but with the validity rule off, as in
+# config/as_run.yaml: the reference had none) with one
 # model: every reference behaviour of the body and the simulation and every bug of the
 # reference code on (the reference section of config/as_run.yaml): the authors' computation
 # as close as MuJoCo comes. Experiments 1 and 2. Unlike config/as_run.yaml, it keeps the
-# replication's validity rule (on), so that it differs from the other arms in the model only.
+# validity rule off as config/as_run.yaml does: flagged evaluations keep their fitness.
 # Run it in a clone of its own (each arm writes results/): `snakemake -c2 --configfile
 # config/arms/as_run.yaml`; its aggregated results go to docs/results/arms/as_run/ (runs.csv,
 # progression.csv, provenance.md), which config/ablation.yaml reads. This file replaces
@@ -34,6 +35,13 @@ simulation:
   target_angle_deg: 60.0
   steering: true
   fitness_cap: 50.0
+  # The reference had no validity rule: flagged evaluations keep their fitness, and
+  # evaluations.parquet's column flagged says which the rule would have made invalid. The
+  # arms of this folder differ from each other only in their reference section, and from
+  # the default arm (config/replication.yaml) also in this rule.
+  validity:
+    enabled: false
+    max_penetration_m: 0.02
 
 terrains:
   plain:
