@@ -1,10 +1,11 @@
 rule aggregate_runs:
     """The last generation of every run -> one row per run; the per-generation progression;
     the software of every run (a warning, shown and logged, when the runs of an experiment
-    differ in it)."""
+    differ in it); per condition the records that the validity rule flags."""
     input:
         histories=all_histories,
         populations=all_populations,
+        evaluations=all_evaluations,
     output:
         runs=report(
             "results/aggregate/runs.csv",
@@ -19,6 +20,7 @@ rule aggregate_runs:
             category="Software",
             labels={"table": "software of every run"},
         ),
+        flagged="results/aggregate/flagged.csv",
     log:
         "logs/aggregate_runs/aggregate_runs.log",
     benchmark:
@@ -28,11 +30,13 @@ rule aggregate_runs:
     params:
         runs=run_args,
         populations=population_args,
+        evaluations=evaluation_args,
         experiments=experiment_args(),
     shell:
-        "evomorph aggregate {params.runs} {params.populations} {params.experiments}"
+        "evomorph aggregate {params.runs} {params.populations} {params.evaluations}"
+        " {params.experiments}"
         " --out-runs {output.runs:q} --out-progression {output.progression:q}"
-        " --out-software {output.software:q} > {log:q} 2>&1"
+        " --out-software {output.software:q} --out-flagged {output.flagged:q} > {log:q} 2>&1"
         " && {{ grep -F ': warning: ' {log:q} >&2 || true; }}"
 
 
@@ -105,4 +109,57 @@ rule compare_with_paper:
     shell:
         "evomorph compare-paper --stats {input.stats:q} --runs {input.runs:q} {params.paper}"
         " --conditions {params.a} {params.b} --title {params.title:q} --alpha {params.alpha}"
+        " --out-csv {output.csv:q} --out-md {output.md:q} > {log:q} 2>&1"
+
+
+rule tabulate_qualitative:
+    """The bodies per condition, final populations and best robots: the share of chain-like
+    bodies, diversity and complexity with bootstrap CIs over runs, and each experiment's
+    differences (docs/method.md §13.4)."""
+    input:
+        populations=all_populations,
+        bests=all_bests,
+    output:
+        csv=report(
+            "results/tables/qualitative.csv",
+            caption="../../report/qualitative.rst",
+            category="Tables",
+            labels={"table": "bodies: chains, diversity, complexity"},
+        ),
+        md="results/tables/qualitative.md",
+    log:
+        "logs/tabulate_qualitative/tabulate_qualitative.log",
+    benchmark:
+        "benchmarks/tabulate_qualitative/tabulate_qualitative.tsv"
+    conda:
+        "../envs/evomorph.yaml"
+    params:
+        runs=qualitative_args,
+        experiments=experiment_args(),
+    shell:
+        "evomorph qualitative {params.runs} {params.experiments}"
+        " --out-csv {output.csv:q} --out-md {output.md:q} > {log:q} 2>&1"
+
+
+rule tabulate_validity:
+    """Per condition the share of evaluations, final individuals and best robots that the
+    validity rule flags, with the commonest reasons (docs/method.md §13.5)."""
+    input:
+        flagged=rules.aggregate_runs.output.flagged,
+    output:
+        csv=report(
+            "results/tables/validity.csv",
+            caption="../../report/validity.rst",
+            category="Tables",
+            labels={"table": "flagged by the validity rule"},
+        ),
+        md="results/tables/validity.md",
+    log:
+        "logs/tabulate_validity/tabulate_validity.log",
+    benchmark:
+        "benchmarks/tabulate_validity/tabulate_validity.tsv"
+    conda:
+        "../envs/evomorph.yaml"
+    shell:
+        "evomorph validity --flagged {input.flagged:q}"
         " --out-csv {output.csv:q} --out-md {output.md:q} > {log:q} 2>&1"

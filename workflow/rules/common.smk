@@ -125,6 +125,37 @@ def all_populations(wildcards):
     ]
 
 
+def all_evaluations(wildcards):
+    return [
+        run_file(c, s, "evaluations.parquet")
+        for c in STUDY.conditions
+        for s in STUDY.seeds
+    ]
+
+
+def evaluation_args(wildcards):
+    """``--evaluations CONDITION SEED EVALUATIONS`` for every run of the study."""
+    return " ".join(
+        f"--evaluations {c} {s} {run_file(c, s, 'evaluations.parquet')}"
+        for c in STUDY.conditions
+        for s in STUDY.seeds
+    )
+
+
+def all_bests(wildcards):
+    return [run_file(c, s, "best.json") for c in STUDY.conditions for s in STUDY.seeds]
+
+
+def qualitative_args(wildcards):
+    """``--run CONDITION SEED FINAL_POPULATION BEST`` for every run of the study."""
+    return " ".join(
+        f"--run {c} {s} {run_file(c, s, 'final_population.json')}"
+        f" {run_file(c, s, 'best.json')}"
+        for c in STUDY.conditions
+        for s in STUDY.seeds
+    )
+
+
 def population_args(wildcards):
     """``--population CONDITION SEED FINAL_POPULATION`` for every run of the study."""
     return " ".join(
@@ -226,7 +257,12 @@ def all_outputs():
     """Every table and figure of the study."""
     out = [
         f"{RESULTS}/aggregate/{name}.csv"
-        for name in ("runs", "progression", "software")
+        for name in ("runs", "progression", "software", "flagged")
+    ]
+    out += [
+        f"{RESULTS}/tables/{name}.{ext}"
+        for name in ("qualitative", "validity")
+        for ext in ("csv", "md")
     ]
     for name in STUDY.experiments:
         out += [f"{RESULTS}/tables/{name}.{ext}" for ext in ("csv", "md", "tex")]

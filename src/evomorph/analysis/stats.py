@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache
 from typing import Literal
@@ -136,23 +136,19 @@ class ConfidenceInterval:
     method: str
 
 
-def cliffs_delta_ci(a: ArrayLike, b: ArrayLike, *, seed: int = CI_SEED) -> ConfidenceInterval:
-    """The `CI_LEVEL` bootstrap confidence interval of Cliff's delta of ``a`` against ``b``
-    (``scipy.stats.bootstrap``: the two samples resampled independently, `CI_RESAMPLES`
-    resamples from ``seed``). BCa first; where BCa is undefined (every resample gives the same
-    delta, e.g. complete separation, or its jackknife is degenerate: scipy returns NaN) the
-    percentile interval of the same resamples. NaN values are dropped first; NaN bounds with
-    fewer than two values in a sample."""
-    x = np.asarray(a, dtype=float)
-    y = np.asarray(b, dtype=float)
-    x, y = x[~np.isnan(x)], y[~np.isnan(y)]
-    if x.size < 2 or y.size < 2:
-        return ConfidenceInterval(low=math.nan, high=math.nan, method="")
+def bootstrap_ci(
+    samples: Sequence[np.ndarray], statistic: Callable[..., np.ndarray], *, seed: int = CI_SEED
+) -> ConfidenceInterval:
+    """The `CI_LEVEL` bootstrap confidence interval of ``statistic`` (vectorized, with an
+    ``axis`` keyword) of ``samples`` (``scipy.stats.bootstrap``: each sample resampled
+    independently, `CI_RESAMPLES` resamples from ``seed``). BCa first; where BCa is undefined
+    (every resample gives the same value, or its jackknife is degenerate: scipy returns NaN) the
+    percentile interval of the same resamples."""
 
     def run(method: Literal["BCa", "percentile"], previous=None):  # type: ignore[no-untyped-def]
         return stats.bootstrap(
-            (x, y),
-            _cliffs_delta_along,
+            tuple(samples),
+            statistic,
             vectorized=True,
             n_resamples=0 if previous is not None else CI_RESAMPLES,
             confidence_level=CI_LEVEL,
@@ -171,6 +167,28 @@ def cliffs_delta_ci(a: ArrayLike, b: ArrayLike, *, seed: int = CI_SEED) -> Confi
         result = run("percentile", result)
     ci = result.confidence_interval
     return ConfidenceInterval(low=float(ci.low), high=float(ci.high), method=PERCENTILE)
+
+
+def cliffs_delta_ci(a: ArrayLike, b: ArrayLike, *, seed: int = CI_SEED) -> ConfidenceInterval:
+    """The `bootstrap_ci` of Cliff's delta of ``a`` against ``b`` (e.g. complete separation
+    gives the percentile interval). NaN values are dropped first; NaN bounds with fewer than
+    two values in a sample."""
+    x = np.asarray(a, dtype=float)
+    y = np.asarray(b, dtype=float)
+    x, y = x[~np.isnan(x)], y[~np.isnan(y)]
+    if x.size < 2 or y.size < 2:
+        return ConfidenceInterval(low=math.nan, high=math.nan, method="")
+    return bootstrap_ci((x, y), _cliffs_delta_along, seed=seed)
+
+
+def mean_ci(values: ArrayLike, *, seed: int = CI_SEED) -> ConfidenceInterval:
+    """The `bootstrap_ci` of the mean of ``values`` (e.g. per-run statistics: the runs
+    resampled). NaN values are dropped first; NaN bounds with fewer than two values."""
+    x = np.asarray(values, dtype=float)
+    x = x[~np.isnan(x)]
+    if x.size < 2:
+        return ConfidenceInterval(low=math.nan, high=math.nan, method="")
+    return bootstrap_ci((x,), np.mean, seed=seed)
 
 
 @cache

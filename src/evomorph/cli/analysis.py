@@ -13,6 +13,8 @@ from evomorph.cli.parser import number
 from evomorph.errors import InputError
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     import pandas as pd
 
     from evomorph.analysis.aggregate import RunSource
@@ -24,6 +26,8 @@ def add_parsers(sub: Subparsers) -> None:
     _add_aggregate(sub)
     _add_stats(sub)
     _add_compare_paper(sub)
+    _add_qualitative(sub)
+    _add_validity(sub)
 
 
 def _add_aggregate(sub: Subparsers) -> None:
@@ -61,6 +65,19 @@ def _add_aggregate(sub: Subparsers) -> None:
         help="the software of every run (needs --population for each --run); warns on stderr "
         "when the runs of an experiment (or, without --experiment, all runs) differ",
     )
+    p.add_argument(
+        "--evaluations",
+        nargs=3,
+        action="append",
+        metavar=("CONDITION", "SEED", "EVALUATIONS.parquet"),
+        help="a run's evaluations, whose flags --out-flagged counts (repeat)",
+    )
+    p.add_argument(
+        "--out-flagged",
+        metavar="FLAGGED.csv",
+        help="per condition the evaluations, final individuals and best robots that the "
+        "validity rule flags (needs --population and --evaluations for each --run)",
+    )
     p.set_defaults(func=_aggregate)
 
 
@@ -77,6 +94,39 @@ def _aggregate(args: argparse.Namespace) -> None:
     write_csv_atomic(progression, args.out_progression)
     if software is not None:
         write_csv_atomic(software, args.out_software)
+    if args.out_flagged:
+        from evomorph.analysis.validity import ValidityRun, count_flagged
+
+        populations = _per_run(args.population, "--population", sources)
+        evaluations = _per_run(args.evaluations, "--evaluations", sources)
+        runs = [
+            ValidityRun(
+                condition=s.condition,
+                seed=s.seed,
+                evaluations=evaluations[s.condition, s.seed],
+                final_population=populations[s.condition, s.seed],
+            )
+            for s in sources
+        ]
+        write_csv_atomic(count_flagged(runs), args.out_flagged)
+
+
+def _per_run(
+    given: Sequence[Sequence[str]] | None, flag: str, sources: Sequence[RunSource]
+) -> dict[tuple[str, int], Path]:
+    """``flag CONDITION SEED PATH`` values by run; `InputError` unless each --run has one."""
+    from pathlib import Path
+
+    out: dict[tuple[str, int], Path] = {}
+    for condition, seed, path in given or []:
+        try:
+            out[condition, int(seed)] = Path(path)
+        except ValueError:
+            raise InputError(f"{flag} {condition} {seed} {path}: SEED must be an integer") from None
+    missing = [f"{s.condition} seed {s.seed}" for s in sources if (s.condition, s.seed) not in out]
+    if missing:
+        raise InputError(f"--out-flagged needs one {flag} per --run: none for {', '.join(missing)}")
+    return out
 
 
 def _parse_run_arg(values: Sequence[str]) -> RunSource:
@@ -221,3 +271,78 @@ def _compare_paper(args: argparse.Namespace) -> None:
     runs = read_aggregate_table(args.runs, "runs") if args.runs else None
     comparison = compare_with_paper(stats, paper, alpha=args.alpha, runs=runs, conditions=(a, b))
     write_comparison(comparison, spec, csv=Path(args.out_csv), markdown=Path(args.out_md))
+
+
+def _add_qualitative(sub: Subparsers) -> None:
+    p = sub.add_parser(
+        "qualitative",
+        help="chain-like share, diversity and complexity of the bodies per condition "
+        "(docs/method.md §13.4)",
+    )
+    p.add_argument(
+        "--run",
+        nargs=4,
+        action="append",
+        required=True,
+        metavar=("CONDITION", "SEED", "FINAL_POPULATION.json", "BEST.json"),
+        help="one run: its condition, seed, final population and best robot (repeat)",
+    )
+    p.add_argument(
+        "--experiment",
+        nargs=3,
+        action="append",
+        metavar=("NAME", "A", "B"),
+        help="also the difference A − B of each measure (repeat)",
+    )
+    p.add_argument("--out-csv", required=True, metavar="QUALITATIVE.csv")
+    p.add_argument("--out-md", required=True, metavar="QUALITATIVE.md")
+    p.set_defaults(func=_qualitative)
+
+
+def _qualitative(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.analysis.qualitative import QualitativeRun, qualitative_table, write_qualitative
+
+    runs = []
+    for condition, seed, final, best in args.run:
+        try:
+            number_seed = int(seed)
+        except ValueError:
+            raise InputError(
+                f"--run {condition} {seed} {final} {best}: SEED must be an integer"
+            ) from None
+        runs.append(
+            QualitativeRun(
+                condition=condition, seed=number_seed, final_population=Path(final), best=Path(best)
+            )
+        )
+    experiments = {name: (a, b) for name, a, b in args.experiment or []}
+    table = qualitative_table(runs, experiments)
+    write_qualitative(table, csv=Path(args.out_csv), markdown=Path(args.out_md))
+
+
+def _add_validity(sub: Subparsers) -> None:
+    p = sub.add_parser(
+        "validity",
+        help="the shares that the validity rule flags per condition, with the commonest reasons",
+    )
+    p.add_argument(
+        "--flagged",
+        required=True,
+        metavar="FLAGGED.csv",
+        help="from `evomorph aggregate --out-flagged`",
+    )
+    p.add_argument("--out-csv", required=True, metavar="VALIDITY.csv")
+    p.add_argument("--out-md", required=True, metavar="VALIDITY.md")
+    p.set_defaults(func=_validity)
+
+
+def _validity(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from evomorph.analysis.io import read_table
+    from evomorph.analysis.validity import validity_table, write_validity
+
+    table = validity_table(read_table(args.flagged), str(args.flagged))
+    write_validity(table, csv=Path(args.out_csv), markdown=Path(args.out_md))
