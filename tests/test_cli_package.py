@@ -27,6 +27,8 @@ COMMANDS = {
         "aggregate --run a 1 0 h --out-runs r --out-progression p",
         "stats --runs r --conditions a b --out-csv c --out-md m --out-tex t",
         "compare-paper --stats s --conditions a b --out-csv c --out-md m",
+        "qualitative --run a 1 f b --out-csv c --out-md m",
+        "validity --flagged f --out-csv c --out-md m",
     ],
     "evomorph.cli.figures": [
         "figures progression --progression p --conditions a --out o.png",
@@ -55,7 +57,7 @@ def test_every_command_is_listed() -> None:
     (sub,) = [a for a in parser._actions if a.dest == "command"]
     assert list(sub.choices) == [
         "describe", "draw", "terrain", "simulate", "mjcf", "evolve", "check-config", "aggregate",
-        "stats", "compare-paper", "figures", "render", "view",
+        "stats", "compare-paper", "qualitative", "validity", "figures", "render", "view",
     ]  # fmt: skip
     assert {argv.split()[0] for argvs in COMMANDS.values() for argv in argvs} == set(sub.choices)
 

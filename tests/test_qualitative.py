@@ -199,3 +199,26 @@ def test_a_final_individual_without_an_evaluation_is_named(tmp_path: Path) -> No
     runs = [_validity_run(tmp_path, "plain", 1, ["", ""], [(0, 0.2), (7, 0.3)])]
     with pytest.raises(InputError, match="no evaluation of id 7"):
         count_flagged(runs)
+
+
+def test_cli_aggregate_out_flagged_needs_the_evaluations_of_every_run(tmp_path: Path, capsys):
+    from synthetic_runs import write_run
+
+    from evomorph.cli import main
+
+    history = write_run(tmp_path / "plain" / "seed_1", 1)
+    final = tmp_path / "plain" / "seed_1" / "final_population.json"
+    args = ["aggregate", "--run", "plain", "1", "0", str(history)]
+    args += ["--population", "plain", "1", str(final), "--out-flagged", str(tmp_path / "f.csv")]
+    args += ["--out-runs", str(tmp_path / "r.csv"), "--out-progression", str(tmp_path / "p.csv")]
+    assert main(args) == 2
+    assert "--out-flagged needs one --evaluations per --run: none for plain seed 1" in (
+        capsys.readouterr().err
+    )
+    ids = pd.read_parquet(history)["id"]
+    flags = ["MuJoCo warning BADQPOS ×1" if i == 0 else "" for i in ids]
+    evaluations = tmp_path / "plain" / "seed_1" / "evaluations.parquet"
+    pd.DataFrame({"id": ids, "flagged": flags}).to_parquet(evaluations)
+    assert main([*args, "--evaluations", "plain", "1", str(evaluations)]) == 0
+    row = pd.read_csv(tmp_path / "f.csv").iloc[0]
+    assert (row["n_evaluations"], row["flagged_evaluations"], row["flagged_final"]) == (16, 1, 0)

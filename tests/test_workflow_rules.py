@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 import yaml
 from matplotlib.image import imread
+from scipy import stats
 from synthetic_runs import write_run
 
 from evomorph.analysis.aggregate import RunSource, aggregate_runs
@@ -38,6 +39,9 @@ SOFTWARE = {
     "scipy": "1.17.1",
     "platform": "Linux-x86_64",
 }
+
+#: The one flagged evaluation of the synthetic study (rough_nola seed 2, a final individual).
+FLAGGED = "robot–terrain penetration 0.03 m; bound 0.02 m"
 
 pytestmark = pytest.mark.skipif(shutil.which("snakemake") is None, reason="needs snakemake")
 
@@ -119,7 +123,13 @@ def _synthetic_study(project: Path) -> tuple[Path, dict[tuple[str, int], pd.Data
             kwargs = {"generations": 1, "mu": 4, "shift": shift, "la": condition == "plain_la"}
             kwargs["software"] = SOFTWARE
             path = write_run(run_dir, seed * 10 + index + len(condition), **kwargs)
-            pd.DataFrame({"id": [0], "fitness": [0.0]}).to_parquet(run_dir / "evaluations.parquet")
+            h = pd.read_parquet(path)
+            flags = [""] * len(h)
+            if (condition, seed) == ("rough_nola", 2):  # the first final individual
+                flags[len(h) - 4] = FLAGGED
+            pd.DataFrame({"id": h["id"], "fitness": h["fitness"], "flagged": flags}).to_parquet(
+                run_dir / "evaluations.parquet"
+            )
             frames[condition, seed] = pd.read_parquet(path)
             sources.append(
                 RunSource(condition=condition, seed=seed, seed_index=index, history=path)
@@ -232,6 +242,14 @@ def test_aggregate_runs(project: Path) -> None:
     assert (software["git_dirty"] == "false").all() and (software["other_software"] == "0").all()
     log = (project / "logs/aggregate_runs/aggregate_runs.log").read_text()
     assert "warning" not in log
+    flagged = pd.read_csv(project / "results/aggregate/flagged.csv").set_index("condition")
+    assert list(flagged.index) == in_config_order
+    assert flagged.loc["rough_nola", ["n_evaluations", "flagged_evaluations"]].tolist() == [16, 1]
+    assert flagged.loc["plain_la", ["n_final", "flagged_final", "flagged_best"]].tolist() == [
+        8,
+        0,
+        0,
+    ]
 
 
 def test_aggregate_runs_warns_when_runs_of_an_experiment_differ_in_software(project) -> None:
@@ -253,6 +271,57 @@ def test_aggregate_runs_warns_when_runs_of_an_experiment_differ_in_software(proj
     assert line in result.stderr, result.stderr  # shown, and in the log
     assert line in (project / "logs/aggregate_runs/aggregate_runs.log").read_text()
     assert "warning: experiment exp1" not in result.stderr
+
+
+def test_tabulate_validity(project: Path) -> None:
+    _synthetic_study(project)
+    _snakemake(
+        project,
+        "results/tables/validity.md",
+        "--allowed-rules",
+        "aggregate_runs",
+        "tabulate_validity",
+    )
+    table = pd.read_csv(project / "results/tables/validity.csv").set_index("condition")
+    rough = table.loc["rough_nola"]
+    # 2 runs × 2 generations × 4 individuals; the flagged one is a final individual.
+    assert rough["share_evaluations"] == pytest.approx(1 / 16)
+    assert (rough["flagged_final"], rough["n_final"]) == (1, 8)
+    assert rough["reasons_final"] == "robot–terrain penetration ×1"
+    assert table.loc["plain_nola", "share_final"] == 0.0
+    md = (project / "results/tables/validity.md").read_text()
+    assert "| rough_nola | 2 | 1 / 16 (6.2%) |" in md
+    assert (project / "benchmarks/tabulate_validity/tabulate_validity.tsv").is_file()
+
+
+def test_tabulate_qualitative(project: Path) -> None:
+    from synthetic_runs import SPIDER
+
+    _synthetic_study(project)
+    for seed in SEEDS:  # rough_nola's bodies branch; the others are the synthetic snakes
+        run_dir = project / "results/runs/rough_nola" / f"seed_{seed}"
+        final = json.loads((run_dir / "final_population.json").read_text())
+        for individual in final["individuals"]:
+            individual["body"] = SPIDER
+        (run_dir / "final_population.json").write_text(json.dumps(final))
+        (run_dir / "best.json").write_text(json.dumps({"body": SPIDER}))
+    _run_rule_alone(project, "tabulate_qualitative", "results/tables/qualitative.md")
+    table = pd.read_csv(project / "results/tables/qualitative.csv", keep_default_na=False)
+    cond = table[table["kind"] == "condition"].set_index(["scope", "measure", "condition"])
+    assert cond.loc[("final", "chain_share", "plain_nola"), "value"] == 1.0
+    assert cond.loc[("final", "chain_share", "rough_nola"), "value"] == 0.0
+    assert cond.loc[("final", "limbs", "rough_nola"), "value"] == 4.0
+    assert cond.loc[("best", "modules", "plain_la"), "value"] == 3.0
+    assert cond.loc[("final", "distinct_bodies", "plain_la"), "value"] == 1.0
+    diff = table[table["kind"] == "difference"].set_index(["experiment", "scope", "measure"])
+    chains = diff.loc[("exp2", "final", "chain_share")]
+    # plain_nola (1, 1) against rough_nola (0, 0): delta 1; all tied, so R's normal rule:
+    # W = 4, mean 2, variance 4/12 · (5 − 2 · (2³ − 2)/12) = 4/3, continuity 0.5.
+    assert float(chains["delta"]) == 1.0
+    assert float(chains["rank_sum_p"]) == pytest.approx(2 * stats.norm.sf(1.5 / np.sqrt(4 / 3)))
+    md = (project / "results/tables/qualitative.md").read_text()
+    assert "| share of chain-like bodies | 1 [1, 1] | 1 [1, 1] | 0 [0, 0] |" in md
+    assert "| exp2 | final populations | share of chain-like bodies | plain_nola |" in md
 
 
 def _exact_p_2_vs_2(a, b) -> float:

@@ -89,17 +89,13 @@ def _aggregate(args: argparse.Namespace) -> None:
         raise InputError(f"--out-runs and --out-progression are both {args.out_runs}")
     sources = [_parse_run_arg(v) for v in args.run]
     software = _run_software(args, sources) if args.out_software else None
-    runs, progression = aggregate_runs(sources)
-    write_csv_atomic(runs, args.out_runs)
-    write_csv_atomic(progression, args.out_progression)
-    if software is not None:
-        write_csv_atomic(software, args.out_software)
-    if args.out_flagged:
+    flagged = None
+    if args.out_flagged:  # counted before anything is written
         from evomorph.analysis.validity import ValidityRun, count_flagged
 
         populations = _per_run(args.population, "--population", sources)
         evaluations = _per_run(args.evaluations, "--evaluations", sources)
-        runs = [
+        flag_runs = [
             ValidityRun(
                 condition=s.condition,
                 seed=s.seed,
@@ -108,7 +104,14 @@ def _aggregate(args: argparse.Namespace) -> None:
             )
             for s in sources
         ]
-        write_csv_atomic(count_flagged(runs), args.out_flagged)
+        flagged = count_flagged(flag_runs)
+    runs, progression = aggregate_runs(sources)
+    write_csv_atomic(runs, args.out_runs)
+    write_csv_atomic(progression, args.out_progression)
+    if software is not None:
+        write_csv_atomic(software, args.out_software)
+    if flagged is not None:
+        write_csv_atomic(flagged, args.out_flagged)
 
 
 def _per_run(
