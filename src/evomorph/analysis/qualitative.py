@@ -23,8 +23,8 @@ import numpy as np
 import pandas as pd
 
 from evomorph.analysis.io import write_csv_atomic
-from evomorph.analysis.stats import compare_measure, mean_ci
-from evomorph.analysis.tables import CI_TEXT, format_p_markdown
+from evomorph.analysis.stats import CI_LEVEL, CI_RESAMPLES, CI_SEED, compare_measure, mean_ci
+from evomorph.analysis.tables import format_p_markdown
 from evomorph.body.descriptors import DESCRIPTOR_NAMES, Description, describe, max_limbs
 from evomorph.body.grid import place
 from evomorph.body.modules import MAX_MODULES
@@ -294,10 +294,12 @@ def qualitative_markdown(table: pd.DataFrame) -> str:
     lines = [
         "**The bodies, measured** (docs/method.md §13.4). Per condition: the mean over runs of "
         "each run's statistic, with the "
-        f"{CI_TEXT.replace('δ = ±1', 'all runs equal')} of that mean; the best robots' "
+        f"{CI_LEVEL:.0%} bootstrap CI of that mean (scipy.stats.bootstrap over the runs, BCa, "
+        f"{CI_RESAMPLES} resamples, seed {CI_SEED}; the percentile interval where BCa is "
+        "undefined, e.g. when every run has the same value); the best robots' "
         "diversity is over the condition's best robots (one per run), without a CI. "
         "Chain-like: no branching and at most two limbs. Distance: Euclidean, between the "
-        "8-descriptor vectors (size / 10).",
+        f"8-descriptor vectors (size / {MAX_MODULES}).",
         "",
     ]
     for scope, title in SCOPES.items():
