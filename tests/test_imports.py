@@ -75,6 +75,6 @@ def test_ci_runs_the_contracts_and_mypy_on_the_package() -> None:
     assert ci.index("lint-imports --no-cache") < ci.index("mypy") < ci.index("bash .ci/slurm")
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())
     assert project["tool"]["mypy"]["files"] == ["src"]
-    assert project["tool"]["mypy"]["check_untyped_defs"] is True
+    assert project["tool"]["mypy"]["strict"] is True
     assert any(r.startswith("mypy") for r in project["project"]["optional-dependencies"]["test"])
     assert (ROOT / "src/evomorph/py.typed").is_file()

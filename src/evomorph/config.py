@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -44,14 +44,17 @@ if TYPE_CHECKING:
 def config_schema() -> dict[str, Any]:
     """The JSON Schema of a study config."""
     text = resources.files("evomorph").joinpath("schemas/config.schema.yaml").read_text()
-    return parse_yaml(text, source="schemas/config.schema.yaml")
+    schema: dict[str, Any] = parse_yaml(text, source="schemas/config.schema.yaml")
+    return schema
 
 
 def _with_defaults(validator_class: type[Validator]) -> type[Validator]:
     """A validator class that also fills in ``default`` values, as Snakemake's validate() does."""
     validate_properties = validator_class.VALIDATORS["properties"]
 
-    def set_defaults(validator, properties, instance, schema):
+    def set_defaults(
+        validator: Validator, properties: dict[str, Any], instance: Any, schema: Any
+    ) -> Iterator[jsonschema.ValidationError]:
         if isinstance(instance, dict):
             for name, subschema in properties.items():
                 if "default" in subschema and name not in instance:
@@ -59,7 +62,11 @@ def _with_defaults(validator_class: type[Validator]) -> type[Validator]:
                     instance[name] = dict(default) if isinstance(default, dict) else default
         yield from validate_properties(validator, properties, instance, schema)
 
-    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+    # types-jsonschema leaves extend() untyped
+    extended: type[Validator] = jsonschema.validators.extend(  # type: ignore[no-untyped-call]
+        validator_class, {"properties": set_defaults}
+    )
+    return extended
 
 
 def _key_path(path: Any) -> str:
@@ -106,7 +113,7 @@ def validate_config(data: Any) -> dict[str, Any]:
     if not isinstance(data, Mapping):
         raise InputError("the config must be a mapping of keys to values")
     _check_plain_data(data)
-    instance = _plain_copy(data)
+    instance: dict[str, Any] = _plain_copy(data)
     schema = config_schema()
     validator = _with_defaults(jsonschema.validators.validator_for(schema))(schema)
     errors = sorted(validator.iter_errors(instance), key=lambda e: list(e.absolute_path))

@@ -21,8 +21,10 @@ one seed in two conditions are unrelated (docs/method.md §13).
 from __future__ import annotations
 
 import math
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -239,7 +241,7 @@ def _ci_text(effect: float, low: float, high: float) -> str:
     return f"{effect:+.2f} [{low:+.2f}, {high:+.2f}]"
 
 
-def consistent_variants(row: dict) -> str:
+def consistent_variants(row: Mapping[Hashable, Any]) -> str:
     """Which of the authors' six tests can give the paper's printed p: all six where it is
     attainable at 20 v 20 without ties; else the filtered ones (at the run counts listed) and a
     full one only with tied values (normal approximation, whose p is not on the exact lattice)."""

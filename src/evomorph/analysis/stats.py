@@ -27,10 +27,10 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache
-from typing import Literal
+from typing import Literal, ParamSpec, TypeVar
 
 import numpy as np
 import pandas as pd
@@ -124,7 +124,8 @@ def _cliffs_delta_along(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndar
     """`cliffs_delta` of every resample at once (the vectorized statistic of the bootstrap)."""
     x, y = np.moveaxis(x, axis, -1), np.moveaxis(y, axis, -1)
     signs = np.sign(x[..., :, None] - y[..., None, :])
-    return signs.mean(axis=(-2, -1))
+    delta: np.ndarray = signs.mean(axis=(-2, -1))
+    return delta
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -281,16 +282,22 @@ def iqr_filtered(values: ArrayLike) -> np.ndarray:
     """The values within [Q1 − 1.5·IQR, Q3 + 1.5·IQR] (R's default quantiles, type 7, which
     numpy's default "linear" method computes): the authors' "filtered" samples
     (``experiments/EC_students/plots.R:371-378``). NaN values are dropped first."""
-    v = np.asarray(values, dtype=float)
+    v: np.ndarray = np.asarray(values, dtype=float)
     v = v[~np.isnan(v)]
     if v.size == 0:
         return v
     q1, q3 = np.quantile(v, [0.25, 0.75])
     spread = 1.5 * (q3 - q1)
-    return v[(v >= q1 - spread) & (v <= q3 + spread)]
+    kept: np.ndarray = v[(v >= q1 - spread) & (v <= q3 + spread)]
+    return kept
 
 
-def _quiet(func, *args, **kwargs):
+_P = ParamSpec("_P")
+_T = TypeVar("_T")
+
+
+def _quiet(func: Callable[_P, _T], *args: _P.args, **kwargs: _P.kwargs) -> _T:
+    """``func(*args, **kwargs)`` with its RuntimeWarnings silenced."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         return func(*args, **kwargs)

@@ -12,9 +12,10 @@ independent streams it pairs unrelated runs, so the Markdown and LaTeX tables le
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -103,7 +104,7 @@ def _number(value: float) -> str:
     return "n/a" if math.isnan(value) else f"{value:.3g}"
 
 
-def _effect_cells(r: dict, test: str, latex: bool = False) -> list[str]:
+def _effect_cells(r: Mapping[Hashable, Any], test: str, latex: bool = False) -> list[str]:
     """The effect size and, for the rank-sum test, its CI "[low, high]"."""
     na = r"\text{n/a}" if latex else "n/a"
     effect = _number(r[f"{test}_effect"]).replace("n/a", na)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 from evomorph.body.modules import ACTUATED_TYPES, ModuleType
 from evomorph.body.tree import BodyError, BodyNode, child_path
@@ -114,7 +115,7 @@ def place(tree: BodyNode) -> Body:
         [(tree, None, None, "", (0, 0, 0), CORE_FORWARD, CORE_UP)]
     )
     occupied: dict[Vec, str] = {}
-    records: list[dict] = []
+    records: list[dict[str, Any]] = []
     while pending:
         node, parent, slot, path, cell, forward, up = pending.popleft()
         if cell in occupied:

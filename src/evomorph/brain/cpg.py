@@ -52,7 +52,7 @@ class CpgNetwork:
     @property
     def size(self) -> int:
         """Number of oscillators."""
-        return self.matrix.shape[0] // 2
+        return int(self.matrix.shape[0]) // 2
 
     @classmethod
     def from_weights(cls, weights: CpgWeights) -> CpgNetwork:
@@ -71,7 +71,8 @@ class CpgNetwork:
 
     def derivative(self, state: np.ndarray) -> np.ndarray:
         """dz/dt at ``state`` (shape (2n,))."""
-        return self.matrix @ state
+        rate: np.ndarray = self.matrix @ state
+        return rate
 
     def rk4_propagator(self, step_s: float) -> np.ndarray:
         """The matrix P with z(t + h) ≈ P·z(t) for one classical RK4 step of ``step_s``."""

@@ -34,7 +34,10 @@ def _identity_value(value: object) -> object:
 def simulation_identity(settings: SimulationSettings) -> dict[str, Any]:
     """The simulation settings (module catalogue and reference switches included) as
     JSON-ready data."""
-    return json.loads(json.dumps(dataclasses.asdict(settings), default=_identity_value))
+    identity: dict[str, Any] = json.loads(
+        json.dumps(dataclasses.asdict(settings), default=_identity_value)
+    )
+    return identity
 
 
 def evolve_simulated(

@@ -96,7 +96,8 @@ class CppnOperators:
         return (self.min_activation_a + self.max_activation_a) / 2.0
 
 
-class CppnNodeGene(DefaultNodeGene):
+# neat-python ships no type information, so its gene class is Any to mypy.
+class CppnNodeGene(DefaultNodeGene):  # type: ignore[misc]
     """neat-python's node gene plus MultiNEAT's SplitY (``split_y``, the node's depth)."""
 
     _gene_attributes = [*DefaultNodeGene._gene_attributes, FloatAttribute("split_y")]

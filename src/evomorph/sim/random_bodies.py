@@ -35,13 +35,13 @@ def random_body(
     if not 1 <= modules <= 10:
         raise ValueError(f"modules must be in 1..10, got {modules}")
     for _ in range(max_tries):
-        tree: dict = {"type": "core"}
-        free: list[tuple[dict, str]] = [(tree, s) for s in SLOTS[ModuleType.CORE]]
+        tree: dict[str, Any] = {"type": "core"}
+        free: list[tuple[dict[str, Any], str]] = [(tree, s) for s in SLOTS[ModuleType.CORE]]
         count = 1
         while count < modules and free:
             parent, slot = free.pop(int(rng.integers(len(free))))
             kind = ModuleType(types[int(rng.choice(len(types), p=probabilities))])
-            node: dict = {"type": kind.value, "orientation": int(rng.choice([0, 90]))}
+            node: dict[str, Any] = {"type": kind.value, "orientation": int(rng.choice([0, 90]))}
             parent.setdefault("children", {})[slot] = node
             try:
                 place(parse_body(tree))

@@ -11,6 +11,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.cm import ScalarMappable
@@ -137,7 +138,7 @@ def plot_environments(
 
 
 #: The module set, each drawn attached to a core's front face for scale.
-MODULE_PANELS: tuple[tuple[str, dict], ...] = (
+MODULE_PANELS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("C: core", {"type": "core"}),
     ("B: brick", {"type": "core", "children": {"front": {"type": "brick"}}}),
     ("A1: hinge (0°)", {"type": "core", "children": {"front": {"type": "hinge"}}}),

@@ -21,10 +21,10 @@ import numpy as np
 
 from evomorph.errors import InputError
 from evomorph.files import atomic_path
+from evomorph.robot import Robot
 from evomorph.sim.evaluator import (
     TARGET_DISTANCE_M,
     PreparedRobot,
-    Robot,
     SimulationSettings,
     prepare,
 )

@@ -22,9 +22,9 @@ import numpy as np
 
 from evomorph.errors import InputError
 from evomorph.files import atomic_path
+from evomorph.robot import Robot
 from evomorph.sim.evaluator import (
     EvaluationResult,
-    Robot,
     SimulationSettings,
     make_schedule,
     run_episode,

@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING
 import mujoco
 
 from evomorph.errors import InputError
+from evomorph.robot import Robot
 from evomorph.sim.evaluator import (
     EvaluationResult,
-    Robot,
     SimulationSettings,
     make_schedule,
     run_episode,
