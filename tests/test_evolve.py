@@ -23,6 +23,7 @@ from evomorph.cli import main
 from evomorph.errors import InputError
 from evomorph.evolution import EvolutionSettings, evolve, loop
 from evomorph.evolution.provenance import software
+from evomorph.run_files import RunFiles
 from evomorph.sim.diagnostics import COLUMNS as DIAGNOSTIC_COLUMNS
 
 OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
@@ -135,6 +136,32 @@ def test_records_have_the_agreed_columns_and_rows(reference):
     assert final["best"]["fitness"] == max(
         h["fitness"] for h in history if h["generation"] == GENERATIONS
     )
+
+
+def test_run_files_name_exactly_the_files_a_finished_run_wrote(reference):
+    _, run = reference
+    files = RunFiles(root=run)
+    written = {p.relative_to(run).as_posix() for p in run.rglob("*") if p.is_file()}
+    assert written == {
+        "history.parquet",
+        "evaluations.parquet",
+        "final_population.json",
+        "best.json",
+        "state/state.json",
+        "state/history.jsonl",
+        "state/evaluations.jsonl",
+        ".evolve.lock",
+    }
+    named = (
+        *files.outputs,
+        files.state,
+        files.history_journal,
+        files.evaluations_journal,
+        files.lock,
+    )
+    assert sorted(p.relative_to(run).as_posix() for p in named) == sorted(written)
+    assert [p.name for p in files.outputs] == list(OUTPUTS)  # the order they are placed in
+    assert files.state.parent == files.state_dir == run / "state"
 
 
 def test_same_seed_twice_and_with_two_threads_is_bit_identical(reference, tmp_path):

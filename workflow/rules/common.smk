@@ -15,13 +15,12 @@ from evomorph.config import (
 )
 from evomorph.errors import InputError
 from evomorph.files import read_yaml
+from evomorph.run_files import RunFiles
 
 SCHEMA = "workflow/schemas/config.schema.yaml"
 #: The study file read when no --configfile is given.
 DEFAULT_CONFIG = "config/config.yaml"
 RESULTS = "results"
-#: The state file of a run (resume after a kill): not an output, so a failed job keeps it.
-STATE_FILE = "state/state.json"
 FIGURE_FORMATS = ("png", "pdf")
 
 
@@ -71,8 +70,9 @@ def seeds():
     return list(STUDY.seeds)
 
 
-def run_file(condition, seed, name):
-    return f"{RESULTS}/runs/{condition}/seed_{seed}/{name}"
+def run_files(condition, seed):
+    """The files of the run (condition, seed); wildcards such as "{condition}" work too."""
+    return RunFiles(root=Path(RESULTS, "runs", condition, f"seed_{seed}"))
 
 
 def terrain_npz(name):
@@ -106,20 +106,18 @@ def run_args(wildcards):
     parts = []
     for condition in STUDY.conditions:
         for index, seed in enumerate(STUDY.seeds):
-            history = run_file(condition, seed, "history.parquet")
+            history = run_files(condition, seed).history
             parts.append(f"--run {condition} {seed} {index} {history}")
     return " ".join(parts)
 
 
 def all_histories(wildcards):
-    return [
-        run_file(c, s, "history.parquet") for c in STUDY.conditions for s in STUDY.seeds
-    ]
+    return [str(run_files(c, s).history) for c in STUDY.conditions for s in STUDY.seeds]
 
 
 def all_populations(wildcards):
     return [
-        run_file(c, s, "final_population.json")
+        str(run_files(c, s).final_population)
         for c in STUDY.conditions
         for s in STUDY.seeds
     ]
@@ -128,7 +126,7 @@ def all_populations(wildcards):
 def population_args(wildcards):
     """``--population CONDITION SEED FINAL_POPULATION`` for every run of the study."""
     return " ".join(
-        f"--population {c} {s} {run_file(c, s, 'final_population.json')}"
+        f"--population {c} {s} {run_files(c, s).final_population}"
         for c in STUDY.conditions
         for s in STUDY.seeds
     )
@@ -209,7 +207,7 @@ def condition_la_args(wildcards):
 
 def best_args(wildcards):
     return " ".join(
-        f"--best {s} {run_file(wildcards.condition, s, 'final_population.json')}"
+        f"--best {s} {run_files(wildcards.condition, s).final_population}"
         for s in STUDY.seeds
     )
 
@@ -273,4 +271,4 @@ def video_outputs():
 
 
 def condition_populations(wildcards):
-    return [run_file(wildcards.condition, s, "final_population.json") for s in seeds()]
+    return [str(run_files(wildcards.condition, s).final_population) for s in seeds()]

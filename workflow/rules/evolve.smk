@@ -6,10 +6,10 @@ rule evolve_population:
     input:
         terrain=condition_terrain,
     output:
-        history="results/runs/{condition}/seed_{seed}/history.parquet",
-        evaluations="results/runs/{condition}/seed_{seed}/evaluations.parquet",
-        population="results/runs/{condition}/seed_{seed}/final_population.json",
-        best="results/runs/{condition}/seed_{seed}/best.json",
+        history=str(run_files("{condition}", "{seed}").history),
+        evaluations=str(run_files("{condition}", "{seed}").evaluations),
+        population=str(run_files("{condition}", "{seed}").final_population),
+        best=str(run_files("{condition}", "{seed}").best),
     log:
         "logs/evolve_population/{condition}/seed_{seed}.log",
     benchmark:
@@ -23,7 +23,7 @@ rule evolve_population:
     params:
         settings=evolve_settings,
         out=lambda w, output: str(Path(output.history).parent),
-        state=lambda w, output: str(Path(output.history).parent / STATE_FILE),
+        state=lambda w, output: str(RunFiles(root=Path(output.history).parent).state),
     shell:
         "(if [ -e {params.state:q} ]; then echo resuming from {params.state:q}; fi;"
         " evomorph evolve --settings {params.settings:q} --condition {wildcards.condition}"

@@ -70,8 +70,11 @@ def robot_label(ranked: RankedRobot) -> str:
     """A robot's label in a frame: its run's folder (or its file's name) and recorded fitness."""
     from pathlib import Path
 
+    from evomorph.run_files import RunFiles
+
     p = Path(ranked.source)
-    name = p.parent.name if p.name in ("final_population.json", "best.json") else p.stem
+    run = RunFiles(root=p.parent)
+    name = p.parent.name if p in (run.final_population, run.best) else p.stem
     if not math.isfinite(ranked.fitness):  # no fitness recorded (or an invalid robot)
         return name
     return f"{name}  f = {ranked.fitness:.3g}"

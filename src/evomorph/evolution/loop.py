@@ -23,10 +23,11 @@ Two random streams, both derived from the condition and the seed (or the seed al
 `EvolutionSettings.random_state`) and saved in the state file: one for neat-python (the
 global `random` module, swapped in by `neat_random`), one for selection.
 
-Files in the run directory: ``state/state.json`` (atomic, after every generation),
-``state/history.jsonl`` and ``state/evaluations.jsonl`` (journals), and at the end the final
-outputs ``history.parquet``, ``evaluations.parquet``, ``final_population.json``, ``best.json``,
-written all or none (`evomorph.files.write_all_or_none`).
+Files in the run directory (named by `evomorph.run_files.RunFiles`): ``state/state.json``
+(atomic, after every generation), ``state/history.jsonl`` and ``state/evaluations.jsonl``
+(journals), and at the end the final outputs ``history.parquet``, ``evaluations.parquet``,
+``final_population.json``, ``best.json``, written all or none
+(`evomorph.files.write_all_or_none`).
 ``final_population.json`` and the state record the software
 (`evomorph.evolution.provenance.software`) of the process that wrote them and of every process
 that worked on the run, in order (``software_history``); it is not part of the run's identity.
@@ -84,13 +85,11 @@ from evomorph.genome.body_cppn import body_space, develop_body
 from evomorph.genome.brain_cppn import brain_space, develop_brain
 from evomorph.genome.operators import CppnSpace, neat_random, state_from_json, state_to_json
 from evomorph.robot import BEST_RULE, Robot, fittest
+from evomorph.run_files import RunFiles
 from evomorph.sim.diagnostics import COLUMNS as DIAGNOSTIC_COLUMNS
 from evomorph.sim.diagnostics import NOT_RUN_ROW, Diagnostics
 
 log = logging.getLogger("evomorph.evolve")
-
-#: The final outputs a finished run writes into its directory, in the order they are placed.
-_OUTPUTS = ("history.parquet", "evaluations.parquet", "final_population.json", "best.json")
 
 
 class Outcome(Protocol):
@@ -255,8 +254,9 @@ class _Run:
         self.settings = settings
         self.evaluate = evaluate
         self.out_dir = out_dir
-        self.state_dir = out_dir / "state"
-        self.state_path = self.state_dir / "state.json"
+        self.files = RunFiles(root=out_dir)
+        self.state_dir = self.files.state_dir
+        self.state_path = self.files.state
         self.identity = json.loads(
             json.dumps({"evolution": settings.identity(), **identity}, allow_nan=True)
         )
@@ -264,8 +264,8 @@ class _Run:
         self.body_space = body_space(settings.modules, settings.operators, reference_bugs=bugs)
         self.brain_space = brain_space(settings.operators, reference_bugs=bugs)
         self.recovery = restart_hint(self.state_dir)
-        self.history = Journal(self.state_dir / "history.jsonl", recovery=self.recovery)
-        self.evaluations = Journal(self.state_dir / "evaluations.jsonl", recovery=self.recovery)
+        self.history = Journal(self.files.history_journal, recovery=self.recovery)
+        self.evaluations = Journal(self.files.evaluations_journal, recovery=self.recovery)
         self.neat_state = settings.random_state("neat")
         self.selection = random.Random()
         self.selection.setstate(settings.random_state("selection"))
@@ -563,14 +563,14 @@ class _Run:
     # -- outputs --------------------------------------------------------------------------
 
     def _outputs_complete(self) -> bool:
-        return all((self.out_dir / name).is_file() for name in _OUTPUTS)
+        return all(path.is_file() for path in self.files.outputs)
 
     def _remove_outputs(self) -> None:
         """Remove final outputs of an earlier run of this directory (this one is not finished,
         so they are not its own)."""
-        for name in _OUTPUTS:
-            if remove_file(self.out_dir / name):
-                log.info("removed %s (an output of an earlier run)", self.out_dir / name)
+        for path in self.files.outputs:
+            if remove_file(path):
+                log.info("removed %s (an output of an earlier run)", path)
 
     def finished(self) -> EvolutionResult | None:
         """The result of this run if it has finished (`evolve`), found without writing
@@ -616,16 +616,17 @@ class _Run:
         final_text = json.dumps(final, indent=1) + "\n"
         # best.json is the plain robot JSON that `evomorph simulate` reads.
         robot_text = json.dumps(Robot(best.body, best.brain).to_dict(), indent=1) + "\n"
+        files = self.files
         writers = {
-            "history.parquet": lambda p: write_parquet(self.history.rows(), HISTORY_SCHEMA, p),
-            "evaluations.parquet": lambda p: write_parquet(
+            files.history.name: lambda p: write_parquet(self.history.rows(), HISTORY_SCHEMA, p),
+            files.evaluations.name: lambda p: write_parquet(
                 self.evaluations.rows(), EVALUATIONS_SCHEMA, p
             ),
-            "final_population.json": lambda p: p.write_bytes(final_text.encode("utf-8")),
-            "best.json": lambda p: p.write_bytes(robot_text.encode("utf-8")),
+            files.final_population.name: lambda p: p.write_bytes(final_text.encode("utf-8")),
+            files.best.name: lambda p: p.write_bytes(robot_text.encode("utf-8")),
         }
-        assert tuple(writers) == _OUTPUTS
-        write_all_or_none(self.out_dir, writers)
+        assert tuple(writers) == tuple(path.name for path in files.outputs)
+        write_all_or_none(files.root, writers)
 
     def run_best(self) -> Individual:
         """The run's best individual (`evomorph.robot.BEST_RULE`): the fittest of the current
@@ -677,8 +678,8 @@ class _Run:
         )
 
     def run(self) -> EvolutionResult:
-        for name in (*_OUTPUTS, "state/state.json"):
-            for path in remove_temporaries(self.out_dir / name):
+        for output in (*self.files.outputs, self.files.state):
+            for path in remove_temporaries(output):
                 log.info("removed %s (a temporary file of a killed run)", path)
         for path in remove_temporary_sets(self.out_dir):
             log.info("removed %s (the temporary outputs of a killed run)", path)
@@ -755,9 +756,10 @@ def evolve(
     done = _Run(settings, evaluate, out, identity or {}).finished()
     if done is not None:
         return done
+    files = RunFiles(root=out)
     try:
-        (out / "state").mkdir(parents=True, exist_ok=True)
+        files.state_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{out}: cannot create the run directory: {exc.strerror}") from None
-    with exclusive_lock(out / ".evolve.lock", holder="evomorph evolve"):
+    with exclusive_lock(files.lock, holder="evomorph evolve"):
         return _Run(settings, evaluate, out, identity or {}).run()
