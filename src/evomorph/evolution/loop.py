@@ -51,7 +51,7 @@ import logging
 import math
 import random
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -118,7 +118,6 @@ def diagnostic_row(outcome: Outcome) -> list[Any]:
 #: Evaluates a batch of (body, brain) pairs, results in input order.
 BatchEvaluate = Callable[[Sequence[tuple[BodyNode, CpgWeights]]], Sequence[Outcome]]
 
-#: What the run records of an evaluation: (fitness, valid, reason).
 #: An evaluation's outcome as the cache keeps it: fitness, valid, reason, diagnostics columns.
 Known = tuple[float, bool, str, tuple[Any, ...]]
 
@@ -237,6 +236,49 @@ class EvolutionResult:
     known: int = 0
 
 
+class _EvaluationCache:
+    """The evaluation cache: the outcome of each body and brain the run evaluated, by `key`,
+    for the individuals from id ``from_id`` on (those that this software evaluated);
+    ``known``: the run's evaluations whose outcome it knew (not simulated)."""
+
+    def __init__(self, identity: Mapping[str, Any]) -> None:
+        self.outcomes: dict[bytes, Known] = {}
+        self.from_id = 0
+        self.known = 0
+        self._prefix = fingerprint(identity).encode() + b"\n"
+
+    def key(self, body_json: str, brain_json: str) -> bytes:
+        """SHA-256 of the run's identity (terrain, simulation settings, ...) and the body and
+        brain JSON."""
+        text = f"{body_json}\n{brain_json}".encode()
+        return hashlib.sha256(self._prefix + text).digest()
+
+    def record(self, software: Software) -> dict[str, Any]:
+        """What the state file records of the cache (``evaluation_cache``)."""
+        return {"software": software, "from_id": self.from_id, "known": self.known}
+
+    def restore(self, recorded: Any, software: Software) -> bool:
+        """Take ``known`` and, if ``software`` filled the cache, ``from_id`` from the state's
+        record; whether it did. `KeyError`, `TypeError` or `ValueError` if the record is
+        corrupt."""
+        self.known = int(recorded["known"])
+        same = bool(recorded["software"] == software)
+        if same:
+            self.from_id = int(recorded["from_id"])
+        return same
+
+    def rebuild(self, rows: Iterable[Sequence[Any]]) -> None:
+        """Add the outcomes of the evaluations journal's ``rows`` from id ``from_id`` on."""
+        names = EVALUATIONS_SCHEMA.names
+        at = [names.index(n) for n in ("id", "fitness", "valid", "reason", "body", "brain")]
+        diagnostics = [names.index(name) for name, _ in DIAGNOSTIC_COLUMNS]
+        for row in rows:
+            key, fitness, valid, reason, body, brain = (row[i] for i in at)
+            if key >= self.from_id:
+                known = tuple(row[i] for i in diagnostics)
+                self.outcomes[self.key(body, brain)] = (float(fitness), valid, reason, known)
+
+
 def _hms(seconds: float) -> str:
     """h:mm:ss (hours not wrapped at 24)."""
     total = round(seconds)
@@ -278,13 +320,8 @@ class _Run:
         #: it, resumed it, wrote its outputs), in order: recorded, never part of the identity.
         self.software = software()
         self.software_history: list[Software] = [self.software]
-        #: The evaluation cache: outcome by `_key`, of individuals from id ``cache_from``
-        #: on (those that this software evaluated); ``known``: the run's cache hits.
-        self.cache: dict[bytes, Known] = {}
-        self.cache_from = 0
-        self.known = 0
+        self.cache = _EvaluationCache(self.identity)
         self._recorded_cache: Any = None
-        self._key_prefix = fingerprint(self.identity).encode() + b"\n"
 
     # -- individuals ----------------------------------------------------------------------
 
@@ -354,21 +391,16 @@ class _Run:
         self.neat_state = after[0]
         return out
 
-    def _key(self, body_json: str, brain_json: str) -> bytes:
-        """The evaluation cache's key: SHA-256 of the run's identity (terrain, simulation
-        settings, ...) and the body and brain JSON."""
-        text = f"{body_json}\n{brain_json}".encode()
-        return hashlib.sha256(self._key_prefix + text).digest()
-
     def _evaluate(self, batch: list[Individual]) -> tuple[float, int]:
         """Evaluate ``batch``, each distinct (body, brain) not in the cache once: (seconds
         taken, outcomes the cache knew)."""
         start = time.perf_counter()
         use_cache = self.settings.evaluation_cache
-        keys = [self._key(*ind.robot_json()) for ind in batch] if use_cache else []
+        cache = self.cache.outcomes
+        keys = [self.cache.key(*ind.robot_json()) for ind in batch] if use_cache else []
         first: dict[bytes, int] = {}  # key -> position in batch of its one simulation
         for i, key in enumerate(keys):
-            if key not in self.cache and key not in first:
+            if key not in cache and key not in first:
                 first[key] = i
         todo = list(first.values()) if use_cache else list(range(len(batch)))
         results = self.evaluate([(batch[i].body, batch[i].brain) for i in todo]) if todo else []
@@ -385,9 +417,9 @@ class _Run:
             if i in simulated:
                 known_outcome = simulated[i]
                 if use_cache:
-                    self.cache[keys[i]] = known_outcome
+                    cache[keys[i]] = known_outcome
             else:
-                known_outcome = self.cache[keys[i]]
+                known_outcome = cache[keys[i]]
             ind.fitness, ind.valid, ind.reason, diagnostics = known_outcome
             ind.diagnostics = list(diagnostics)
             if not ind.valid:
@@ -395,7 +427,7 @@ class _Run:
             if self.best_ever is None or ind.fitness > self.best_ever.fitness:
                 self.best_ever = ind
         known = len(batch) - len(todo)
-        self.known += known
+        self.cache.known += known
         return elapsed, known
 
     # -- state ----------------------------------------------------------------------------
@@ -428,11 +460,7 @@ class _Run:
                 "brain": self.brain_space.tracker_state(),
             },
             "journals": self._journal_records(),
-            "evaluation_cache": {
-                "software": self.software,
-                "from_id": self.cache_from,
-                "known": self.known,
-            },
+            "evaluation_cache": self.cache.record(self.software),
         }
         text = json.dumps(head, allow_nan=True, separators=(",", ":"))
         population = ",".join(ind.state_json() for ind in self.population)
@@ -522,14 +550,11 @@ class _Run:
         """The evaluation cache of the state's record (``None``: a state file from before
         the cache): rebuilt from the evaluations journal when the same software filled it,
         else started afresh at the next individual."""
-        self.cache_from = self.next_id
+        self.cache.from_id = self.next_id
         if recorded is None:
             return
         try:
-            self.known = int(recorded["known"])
-            same = recorded["software"] == self.software
-            if same:
-                self.cache_from = int(recorded["from_id"])
+            same = self.cache.restore(recorded, self.software)
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(
                 f"{self.state_path}: the state file is corrupt ({exc!r}); {self.recovery}"
@@ -541,14 +566,7 @@ class _Run:
                 self.next_id - 1,
             )
         elif self.settings.evaluation_cache:
-            names = EVALUATIONS_SCHEMA.names
-            at = [names.index(n) for n in ("id", "fitness", "valid", "reason", "body", "brain")]
-            diagnostics = [names.index(name) for name, _ in DIAGNOSTIC_COLUMNS]
-            for row in self.evaluations.rows():
-                key, fitness, valid, reason, body, brain = (row[i] for i in at)
-                if key >= self.cache_from:
-                    known = tuple(row[i] for i in diagnostics)
-                    self.cache[self._key(body, brain)] = (float(fitness), valid, reason, known)
+            self.cache.rebuild(self.evaluations.rows())
 
     def _restore_software(self, recorded: Any) -> None:
         """The software history of the state (a state file from before it was recorded has
@@ -596,7 +614,7 @@ class _Run:
             population=list(self.population),
             resumed_from=resumed,
             generations=stats,
-            known=self.known,
+            known=self.cache.known,
         )
 
     def finish(self) -> None:
@@ -677,12 +695,44 @@ class _Run:
             mean_fitness=sum(finite) / len(finite) if finite else math.nan,
         )
 
-    def run(self) -> EvolutionResult:
+    def _remove_leftovers(self) -> None:
+        """Remove the temporaries of atomic writes (one file, or the output set) that a killed
+        run left behind."""
         for output in (*self.files.outputs, self.files.state):
             for path in remove_temporaries(output):
                 log.info("removed %s (a temporary file of a killed run)", path)
         for path in remove_temporary_sets(self.out_dir):
             log.info("removed %s (the temporary outputs of a killed run)", path)
+
+    def _first_generation(self) -> GenerationStats:
+        """Generation 0: the initial population, evaluated and committed."""
+        t0 = time.perf_counter()
+        born = self._initial()
+        t_eval, known = self._evaluate(born)
+        self.population = born
+        self.generation = 0
+        self._commit(born)
+        return self._stats(0, len(born), known, time.perf_counter() - t0, t_eval)
+
+    def _next_generation(self) -> GenerationStats:
+        """One steady-state step: lambda offspring evaluated, mu survivors of the mu + lambda
+        pool, committed."""
+        t0 = time.perf_counter()
+        generation = self.generation + 1
+        born = self._offspring(generation)
+        t_eval, known = self._evaluate(born)
+        pool = self.population + born
+        chosen = select_survivors(
+            [ind.fitness for ind in pool], self.settings.population_size, self.selection
+        )
+        self.population = sorted((pool[i] for i in chosen), key=lambda ind: ind.id)
+        self.generation = generation
+        self._commit(born)
+        wall = time.perf_counter() - t0
+        return self._stats(generation, len(born), known, wall, t_eval)
+
+    def run(self) -> EvolutionResult:
+        self._remove_leftovers()
         resumed = self.resume()
         if resumed == self.settings.generations and self._outputs_complete():
             # Finished by another process since `evolve` looked.
@@ -698,28 +748,10 @@ class _Run:
         stats: list[GenerationStats] = []
         started = time.perf_counter()
         if self.generation < 0:
-            t0 = time.perf_counter()
-            born = self._initial()
-            t_eval, known = self._evaluate(born)
-            self.population = born
-            self.generation = 0
-            self._commit(born)
-            stats.append(self._stats(0, len(born), known, time.perf_counter() - t0, t_eval))
+            stats.append(self._first_generation())
             self._log(stats[-1], started, len(stats))
         while self.generation < self.settings.generations:
-            t0 = time.perf_counter()
-            generation = self.generation + 1
-            born = self._offspring(generation)
-            t_eval, known = self._evaluate(born)
-            pool = self.population + born
-            chosen = select_survivors(
-                [ind.fitness for ind in pool], self.settings.population_size, self.selection
-            )
-            self.population = sorted((pool[i] for i in chosen), key=lambda ind: ind.id)
-            self.generation = generation
-            self._commit(born)
-            wall = time.perf_counter() - t0
-            stats.append(self._stats(generation, len(born), known, wall, t_eval))
+            stats.append(self._next_generation())
             self._log(stats[-1], started, len(stats))
         self.finish()
         self._log_cache()
@@ -732,9 +764,9 @@ class _Run:
             "evaluation cache (%s): %d of the run's %d evaluations (%.1f%%) had a known outcome "
             "and were not simulated",
             state,
-            self.known,
+            self.cache.known,
             total,
-            100.0 * self.known / total if total else 0.0,
+            100.0 * self.cache.known / total if total else 0.0,
         )
 
 
