@@ -16,13 +16,12 @@ from evomorph.config import (
 )
 from evomorph.errors import InputError
 from evomorph.files import read_yaml
+from evomorph.run_files import RunFiles
 
 SCHEMA = "workflow/schemas/config.schema.yaml"
 #: The study file read when no --configfile is given.
 DEFAULT_CONFIG = "config/config.yaml"
 RESULTS = "results"
-#: The state file of a run (resume after a kill): not an output, so a failed job keeps it.
-STATE_FILE = "state/state.json"
 FIGURE_FORMATS = ("png", "pdf")
 
 
@@ -72,8 +71,9 @@ def seeds():
     return list(STUDY.seeds)
 
 
-def run_file(condition, seed, name):
-    return f"{RESULTS}/runs/{condition}/seed_{seed}/{name}"
+def run_files(condition, seed):
+    """The files of the run (condition, seed); wildcards such as "{condition}" work too."""
+    return RunFiles(root=Path(RESULTS, "runs", condition, f"seed_{seed}"))
 
 
 def terrain_npz(name):
@@ -107,20 +107,18 @@ def run_args(wildcards):
     parts = []
     for condition in STUDY.conditions:
         for index, seed in enumerate(STUDY.seeds):
-            history = run_file(condition, seed, "history.parquet")
+            history = run_files(condition, seed).history
             parts.append(f"--run {condition} {seed} {index} {history}")
     return " ".join(parts)
 
 
 def all_histories(wildcards):
-    return [
-        run_file(c, s, "history.parquet") for c in STUDY.conditions for s in STUDY.seeds
-    ]
+    return [str(run_files(c, s).history) for c in STUDY.conditions for s in STUDY.seeds]
 
 
 def all_populations(wildcards):
     return [
-        run_file(c, s, "final_population.json")
+        str(run_files(c, s).final_population)
         for c in STUDY.conditions
         for s in STUDY.seeds
     ]
@@ -128,7 +126,7 @@ def all_populations(wildcards):
 
 def all_evaluations(wildcards):
     return [
-        run_file(c, s, "evaluations.parquet")
+        str(run_files(c, s).evaluations)
         for c in STUDY.conditions
         for s in STUDY.seeds
     ]
@@ -137,21 +135,20 @@ def all_evaluations(wildcards):
 def evaluation_args(wildcards):
     """``--evaluations CONDITION SEED EVALUATIONS`` for every run of the study."""
     return " ".join(
-        f"--evaluations {c} {s} {run_file(c, s, 'evaluations.parquet')}"
+        f"--evaluations {c} {s} {run_files(c, s).evaluations}"
         for c in STUDY.conditions
         for s in STUDY.seeds
     )
 
 
 def all_bests(wildcards):
-    return [run_file(c, s, "best.json") for c in STUDY.conditions for s in STUDY.seeds]
+    return [str(run_files(c, s).best) for c in STUDY.conditions for s in STUDY.seeds]
 
 
 def qualitative_args(wildcards):
     """``--run CONDITION SEED FINAL_POPULATION BEST`` for every run of the study."""
     return " ".join(
-        f"--run {c} {s} {run_file(c, s, 'final_population.json')}"
-        f" {run_file(c, s, 'best.json')}"
+        f"--run {c} {s} {run_files(c, s).final_population} {run_files(c, s).best}"
         for c in STUDY.conditions
         for s in STUDY.seeds
     )
@@ -160,7 +157,7 @@ def qualitative_args(wildcards):
 def population_args(wildcards):
     """``--population CONDITION SEED FINAL_POPULATION`` for every run of the study."""
     return " ".join(
-        f"--population {c} {s} {run_file(c, s, 'final_population.json')}"
+        f"--population {c} {s} {run_files(c, s).final_population}"
         for c in STUDY.conditions
         for s in STUDY.seeds
     )
@@ -241,7 +238,7 @@ def condition_la_args(wildcards):
 
 def best_args(wildcards):
     return " ".join(
-        f"--best {s} {run_file(wildcards.condition, s, 'final_population.json')}"
+        f"--best {s} {run_files(wildcards.condition, s).final_population}"
         for s in STUDY.seeds
     )
 
@@ -364,4 +361,4 @@ def video_outputs():
 
 
 def condition_populations(wildcards):
-    return [run_file(wildcards.condition, s, "final_population.json") for s in seeds()]
+    return [str(run_files(wildcards.condition, s).final_population) for s in seeds()]

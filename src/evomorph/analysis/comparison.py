@@ -21,8 +21,10 @@ one seed in two conditions are unrelated (docs/method.md §13).
 from __future__ import annotations
 
 import math
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -240,7 +242,7 @@ def effect_ci_text(effect: float, low: float, high: float) -> str:
     return f"{effect:+.2f} [{low:+.2f}, {high:+.2f}]"
 
 
-def paper_delta_text(row: dict) -> str:
+def paper_delta_text(row: Mapping[Hashable, Any]) -> str:
     """The |delta| range that the paper's p implies (``paper_delta_low`` … ``paper_delta_high``
     of a comparison row), "0.780–0.830", or one value where a single U gives it."""
     if row["paper_u_low"] == row["paper_u_high"]:
@@ -248,7 +250,7 @@ def paper_delta_text(row: dict) -> str:
     return f"{row['paper_delta_low']:.3f}–{row['paper_delta_high']:.3f}"
 
 
-def consistent_variants(row: dict) -> str:
+def consistent_variants(row: Mapping[Hashable, Any]) -> str:
     """Which of the authors' six tests can give the paper's printed p: all six where it is
     attainable at 20 v 20 without ties; else the filtered ones (at the run counts listed) and a
     full one only with tied values (normal approximation, whose p is not on the exact lattice)."""
