@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import sys
 import tempfile
 from pathlib import Path
@@ -85,8 +86,9 @@ def _sha(text: str | bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def mjcf_digests(bodies: list[dict[str, Any]]) -> dict[str, list[str]]:
-    """SHA-256 of the MJCF text of each body on plain, the reference hills and a rough field."""
+def mjcf_digests(bodies: list[dict[str, Any]], *, default: bool = False) -> dict[str, list[str]]:
+    """SHA-256 of the MJCF text of each body on plain, the reference hills and a rough field
+    (``default``: the default model's, else every switch off)."""
     terrains = {
         "plain": plain_terrain(),
         "reference": reference_terrain(),
@@ -94,19 +96,25 @@ def mjcf_digests(bodies: list[dict[str, Any]]) -> dict[str, list[str]]:
     }
     return {
         name: [
-            _sha(mjcf_xml(place(parse_body(b)), t, CATALOGUE, **MJCF_OPTIONS)[0]) for b in bodies
+            _sha(
+                mjcf_xml(place(parse_body(b)), t)[0]
+                if default
+                else mjcf_xml(place(parse_body(b)), t, CATALOGUE, **MJCF_OPTIONS)[0]
+            )
+            for b in bodies
         ]
         for name, t in terrains.items()
     }
 
 
-def tiny_runs(work: Path) -> dict[str, Any]:
+def tiny_runs(work: Path, *, default: bool = False) -> dict[str, Any]:
     """A two-generation run of a plain+LA and a rough condition: each record file's SHA-256
-    and its rows."""
+    and its rows (``default``: of the default model, every column; else every switch off,
+    without the diagnostics columns)."""
     config = {
         "seeds": [1],
         "threads": 1,
-        **CONFIG_REFERENCE,
+        **({} if default else CONFIG_REFERENCE),
         "evolution": {
             "population_size": 6,
             "offspring_size": 3,
@@ -131,7 +139,8 @@ def tiny_runs(work: Path) -> dict[str, Any]:
             raise RuntimeError(f"the tiny run of {condition} failed")
         for name in ("history.parquet", "evaluations.parquet"):
             table = pq.read_table(run / name)
-            earlier = table.select([c for c in table.column_names if c not in DIAGNOSTICS])
+            left_out = () if default else DIAGNOSTICS
+            earlier = table.select([c for c in table.column_names if c not in left_out])
             if earlier.num_columns < table.num_columns:  # written again without them
                 pq.write_table(earlier, work / "earlier.parquet", **PARQUET_OPTIONS)
                 digest = _sha((work / "earlier.parquet").read_bytes())
@@ -144,12 +153,32 @@ def tiny_runs(work: Path) -> dict[str, Any]:
     return out
 
 
-def fingerprint(bodies: list[dict[str, Any]]) -> dict[str, Any]:
-    """The MJCF digests of ``bodies`` and the tiny runs' records."""
+def same_values(a: object, b: object) -> bool:
+    """Equal, floats to 1e-12 relative: the records are byte-identical on the CPU that wrote
+    the golden file (the sha256 check), and another CPU's libraries may round differently."""
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or math.isclose(a, b, rel_tol=1e-12) or (math.isnan(a) and math.isnan(b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same_values(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(same_values(x, y) for x, y in zip(a, b, strict=True))
+    return a == b
+
+
+def fingerprint(bodies: list[dict[str, Any]], *, default: bool = False) -> dict[str, Any]:
+    """The MJCF digests of ``bodies`` and the tiny runs' records (``default``: of the default
+    model; else every switch off)."""
     with tempfile.TemporaryDirectory() as tmp:
-        return {"bodies": bodies, "mjcf": mjcf_digests(bodies), "records": tiny_runs(Path(tmp))}
+        return {
+            "bodies": bodies,
+            "mjcf": mjcf_digests(bodies, default=default),
+            "records": tiny_runs(Path(tmp), default=default),
+        }
 
 
 if __name__ == "__main__":
-    json.dump(fingerprint(draw_bodies()), sys.stdout, indent=1, sort_keys=True)
+    # ``--default``: the default model's fingerprint (tests/data/default_model.json, written at
+    # 3cfca41 by `PYTHONPATH=../base/src python tests/earlier_model.py --default`).
+    default = sys.argv[1:] == ["--default"]
+    json.dump(fingerprint(draw_bodies(), default=default), sys.stdout, indent=1, sort_keys=True)
     sys.stdout.write("\n")

@@ -5,11 +5,10 @@ commit 41acd96 wrote (tests/data/earlier_model.json, made by tests/earlier_model
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import pytest
-from earlier_model import DIAGNOSTICS, fingerprint
+from earlier_model import DIAGNOSTICS, fingerprint, same_values
 
 from evomorph.sim.diagnostics import COLUMNS
 
@@ -25,22 +24,10 @@ def test_every_switch_off_compiles_the_earlier_mjcf(now: dict) -> None:
     assert now["mjcf"] == GOLDEN["mjcf"]
 
 
-def _same(a: object, b: object) -> bool:
-    """Equal, floats to 1e-12 relative: the records are byte-identical on the CPU that wrote
-    the golden file (the sha256 check), and another CPU's libraries may round differently."""
-    if isinstance(a, float) and isinstance(b, float):
-        return a == b or math.isclose(a, b, rel_tol=1e-12) or (math.isnan(a) and math.isnan(b))
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    return a == b
-
-
 @pytest.mark.parametrize("name", sorted(GOLDEN["records"]))
 def test_every_switch_off_evolves_the_earlier_records(now: dict, name: str) -> None:
     golden, mine = GOLDEN["records"][name], now["records"][name]
-    assert _same(mine["rows"], golden["rows"])
+    assert same_values(mine["rows"], golden["rows"])
     if mine["sha256"] != golden["sha256"]:  # same values; only the last bits of floats differ
         pytest.skip(f"{name}: the values agree to 1e-12; the bytes differ on this CPU")
 
