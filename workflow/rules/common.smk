@@ -76,6 +76,16 @@ def run_files(condition, seed):
     return RunFiles(root=Path(RESULTS, "runs", condition, f"seed_{seed}"))
 
 
+def run_dir(wildcards):
+    """The directory of the evolve job's run."""
+    return str(run_files(wildcards.condition, wildcards.seed).root)
+
+
+def run_state(wildcards):
+    """The state file of the evolve job's run (resume after a kill; not an output)."""
+    return str(run_files(wildcards.condition, wildcards.seed).state)
+
+
 def terrain_npz(name):
     return f"{RESULTS}/terrains/{name}.npz"
 

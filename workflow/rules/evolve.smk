@@ -22,8 +22,8 @@ rule evolve_population:
         mem_mb=2000,
     params:
         settings=evolve_settings,
-        out=lambda w, output: str(Path(output.history).parent),
-        state=lambda w, output: str(RunFiles(root=Path(output.history).parent).state),
+        out=run_dir,
+        state=run_state,
     shell:
         "(if [ -e {params.state:q} ]; then echo resuming from {params.state:q}; fi;"
         " evomorph evolve --settings {params.settings:q} --condition {wildcards.condition}"
