@@ -153,6 +153,8 @@ rule ablation:
     evolution)."""
     input:
         ablation_outputs(),
+
+
 rule tabulate_qualitative:
     """The bodies per condition, final populations and best robots: the share of chain-like
     bodies, diversity and complexity with bootstrap CIs over runs, and each experiment's

@@ -136,9 +136,7 @@ def all_populations(wildcards):
 
 def all_evaluations(wildcards):
     return [
-        str(run_files(c, s).evaluations)
-        for c in STUDY.conditions
-        for s in STUDY.seeds
+        str(run_files(c, s).evaluations) for c in STUDY.conditions for s in STUDY.seeds
     ]
 
 
