@@ -3,7 +3,7 @@ copy its aggregate tables and write its provenance, from the run's own files.
 
     python docs/results/provenance.py --study CLONE --config config/arms/ARM.yaml \
         --command "snakemake -c2 --configfile config/arms/ARM.yaml" --time-log LOG \
-        --start ISO --finish ISO --out docs/results/arms/ARM [--tables]
+        --start ISO --finish ISO --out docs/results/arms/ARM [--tables] [--then TEXT]
 
 CLONE is the checkout the study ran in. From it: ``results/aggregate/`` (runs.csv,
 progression.csv, software.csv, and flagged.csv where the workflow wrote it), the evolve jobs'
@@ -138,6 +138,9 @@ def main() -> None:
     parser.add_argument("--finish", required=True)
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--tables", action="store_true")
+    parser.add_argument(
+        "--then", default="", help="how the tables were written, if by a later command"
+    )
     args = parser.parse_args()
     aggregate = args.study / "results" / "aggregate"
     args.out.mkdir(parents=True, exist_ok=True)
