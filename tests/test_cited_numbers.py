@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 from evomorph.analysis.paper import paper_results
-from evomorph.analysis.stats import cliffs_delta, implied_effect, rank_sum_test
+from evomorph.analysis.stats import cliffs_delta, cliffs_delta_ci, implied_effect, rank_sum_test
 from evomorph.config import load_study_config
 
 # The claims table below is laid out one claim per entry (fmt: skip), wider than 100 columns.
@@ -29,8 +29,8 @@ _SUPER = str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789")
 
 
 def number(text: str) -> float:
-    """A cited number as float: 1,234 · 6.2·10⁻⁴ · 1.3·10⁻⁶ · 10⁻⁸."""
-    text = text.replace(",", "").strip().rstrip(".")
+    """A cited number as float: 1,234 · 6.2·10⁻⁴ · 1.3·10⁻⁶ · 10⁻⁸ · −0.48 · +0.56."""
+    text = text.replace(",", "").replace("−", "-").replace("+", "").strip().rstrip(".")
     if text.startswith("10⁻"):
         text = "1·" + text
     if "·10" in text:
@@ -85,6 +85,31 @@ def p(a: str, b: str, measure: str, generation: int | None = None) -> float:
 
 def delta(a: str, b: str, measure: str) -> float:
     return cliffs_delta(values(a, measure), values(b, measure))
+
+
+def delta_ci(e: int, measure: str) -> list[float]:
+    """Cliff's delta of experiment ``e`` with its bootstrap CI: [δ, low, high]."""
+    a, b = EXP[e]
+    ci = cliffs_delta_ci(values(a, measure), values(b, measure))
+    return [delta(a, b, measure), ci.low, ci.high]
+
+
+def ci_widths(e: int) -> list[float]:
+    widths = []
+    for m in (*DESCRIPTORS, "mean_fitness"):
+        _, low, high = delta_ci(e, m)
+        widths.append(high - low)
+    return [min(widths), max(widths)]
+
+
+def largest_ci_bound(e: int) -> float:
+    return max(max(abs(x) for x in delta_ci(e, m)[1:]) for m in (*DESCRIPTORS, "mean_fitness"))
+
+
+def implied(measure: str) -> list[float]:
+    """The |δ| range that the paper's Experiment 2 p of ``measure`` implies at 20 v 20."""
+    effect = implied_effect(paper_results().experiment("exp2").p[measure], 20, 20)
+    return [effect.delta_low, effect.delta_high]
 
 
 def mean(condition: str, measure: str) -> float:
@@ -176,11 +201,38 @@ CLAIMS: tuple[Claim, ...] = (
                    evaluations(study())]),
     Claim("docs/results.md", r"each of its (\d+) evolve jobs", lambda: [len(benchmarks())]),
     # --- Experiment 1
-    Claim("docs/results.md", r"every rank-sum p lies between ([\d.]+) and ([\d.]+), as the "
+    Claim("docs/results.md", r"every rank-sum p lies between ([\d.]+) and ([\d.]+), as the\s+"
           r"paper's lie between ([\d.]+) and ([\d.]+)",
           lambda: [min(exp_ps(1)), max(exp_ps(1)), min(paper_results().experiment("exp1").p.values()),
                    max(paper_results().experiment("exp1").p.values())]),
+    Claim("docs/results.md", r"CIs of Cliff's δ are ([\d.]+) to ([\d.]+) wide \(branching ([−\d.]+)\n"
+          r"\[([−\d.]+), ([\d.]+)\]",
+          lambda: [*ci_widths(1), *delta_ci(1, "branching")]),
+    Claim("docs/results.md", r"no CI reaches \|δ\| ([\d.]+)\.", lambda: [round(largest_ci_bound(1) + 0.05, 1)]),
+    Claim("docs/results.md", r"length of\nlimbs at generation 10 \(p ([\d.]+), ([\d.]+) and ([\d.]+)\) and fitness at "
+          r"generation 30 \(p ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\)",
+          lambda: [p(*EXP[1], "branching", 10), p(*EXP[1], "limbs", 10),
+                   p(*EXP[1], "length_of_limbs", 10), p(*EXP[1], "mean_fitness", 30)]),
     # --- Experiment 2
+    *(
+        Claim("docs/results.md",
+              rf"{label}\s+([−+][\d.]+)\s+\[([−+][\d.]+),\s+([−+][\d.]+)\]\s+against\s+([\d.]+)"
+              + ("–([\\d.]+)," if two else ","),
+              lambda m=m, two=two: [*delta_ci(2, m), *(implied(m) if two else implied(m)[:1])])
+        for m, label, two in (
+            ("branching", "branching", True), ("coverage", "coverage", False),
+            ("joints", "joints", True), ("limbs", "limbs", False),
+            ("length_of_limbs", "length of limbs", True),
+        )
+    ),
+    Claim("docs/results.md", r"symmetry ([−+][\d.]+) \[([−+][\d.]+), ([−+][\d.]+)\] against ([\d.]+)\.",
+          lambda: [*delta_ci(2, "symmetry"), implied("symmetry")[0]]),
+    Claim("docs/results.md", r"δ ([−+][\d.]+) \[([−+][\d.]+),\s+([−+][\d.]+)\] contains the ([\d.]+)–([\d.]+) that its paper p of ([\d.]+)",
+          lambda: [*delta_ci(2, "size"), *implied("size"), paper_results().experiment("exp2").p["size"]]),
+    Claim("docs/results.md", r"the p of branching rises from ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) to ([\d.]+) and that of limbs\n"
+          r"from ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+) to ([\d.]+)",
+          lambda: [p(*EXP[2], "branching", 10), p(*EXP[2], "branching", 50),
+                   p(*EXP[2], "limbs", 10), p(*EXP[2], "limbs", 50)]),
     Claim("docs/results.md", r"reproduces in (\d) of its (\d) descriptors",
           lambda: [len(significant(2)), len(DESCRIPTORS)]),
     Claim("docs/results.md", r"finds seven of them different, each at\nrank-sum p between "
@@ -207,8 +259,6 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("docs/results.md", r"seven differences have \|δ\| between ([\d.]+) and ([\d.]+)",
           lambda: [min(abs(delta(*EXP[2], m)) for m in SEVEN),
                    max(abs(delta(*EXP[2], m)) for m in SEVEN)]),
-    Claim("docs/results.md", r"\(p ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\n  against ([\d.]+)\)",
-          lambda: [p(*EXP[2], "size"), paper_results().experiment("exp2").p["size"]]),
     # --- progression
     Claim("docs/results.md", r"rank-sum p between ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\n  and ([\d.]+) there",
           lambda: divergence_range([m for m in SEVEN if m != "symmetry"], 10)),
@@ -248,11 +298,13 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("docs/results.md", r"whose fitness is ([\d.]+) \(",
           lambda: [mean("rough_nola", "mean_fitness")]),
     # --- Experiment 4
-    Claim("docs/results.md", r"Fitness does not differ \(([\d.]+) against\n  ([\d.]+), p ([\d.]+)\)",
+    Claim("docs/results.md", r"No difference in fitness was detected \(([\d.]+) against ([\d.]+), p ([\d.]+)\)",
           lambda: [mean("plain_la_strong", "mean_fitness"), mean("plain_nola", "mean_fitness"),
                    p(*EXP[4], "mean_fitness")]),
-    Claim("docs/results.md", r"relative number of joints \(p ([\d.]+)\)\n  and symmetry \(p ([\d.]+)\)",
-          lambda: [p(*EXP[4], "joints"), p(*EXP[4], "symmetry")]),
+    Claim("docs/results.md", r"relative number of joints \(p ([\d.]+), δ ([−\d.]+) \[([−\d.]+), ([−\d.]+)\]\) and symmetry "
+          r"\(p ([\d.]+), δ ([+\d.]+)\n  \[([+\d.]+), ([+\d.]+)\]\)",
+          lambda: [p(*EXP[4], "joints"), *delta_ci(4, "joints"), p(*EXP[4], "symmetry"),
+                   *delta_ci(4, "symmetry")]),
     Claim("docs/results.md", r"carry ([\d.]+) LAs on average, against ([\d.]+)",
           lambda: [la_per_robot("plain_la_strong").mean(), la_per_robot("plain_la").mean()]),
     # --- cost
