@@ -248,7 +248,7 @@ CLAIMS: tuple[Claim, ...] = (
             "branching", "coverage", "relative number of joints", "relative number of limbs",
             "relative length of limbs", "proportion", "absolute size", "symmetry"), strict=True)
     ),
-    Claim("docs/results.md", r"mean fitness is ([\d.]+)\nagainst ([\d.]+), p = ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)",
+    Claim("docs/results.md", r"run mean is ([\d.]+) m\nagainst ([\d.]+) m, p = ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)",
           lambda: [mean("rough_nola", "mean_fitness"), mean("plain_nola", "mean_fitness"),
                    p(*EXP[2], "mean_fitness")]),
     Claim("docs/results.md", r"p = ([\d.]+), Cliff's δ = \+([\d.]+), means ([\d.]+) and\n  ([\d.]+)",
@@ -292,13 +292,13 @@ CLAIMS: tuple[Claim, ...] = (
           r"and their symmetry ([\d.]+)",
           lambda: [mean("rough_la", "length_of_limbs"), mean("rough_la", "branching"),
                    mean("rough_la", "symmetry")]),
-    Claim("docs/results.md", r"fitness ([\d.]+)\n  against ([\d.]+) \(p ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\)",
+    Claim("docs/results.md", r"fitness ([\d.]+) m\n  against ([\d.]+) m \(p ([\d.·⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)\)",
           lambda: [mean("rough_la", "mean_fitness"), mean("plain_la", "mean_fitness"),
                    p(*EXP[3], "mean_fitness")]),
-    Claim("docs/results.md", r"whose fitness is ([\d.]+) \(",
+    Claim("docs/results.md", r"whose fitness is ([\d.]+) m \(",
           lambda: [mean("rough_nola", "mean_fitness")]),
     # --- Experiment 4
-    Claim("docs/results.md", r"No difference in fitness was detected \(([\d.]+) against ([\d.]+), p ([\d.]+)\)",
+    Claim("docs/results.md", r"No difference in fitness was detected \(([\d.]+) m against ([\d.]+) m, p ([\d.]+)\)",
           lambda: [mean("plain_la_strong", "mean_fitness"), mean("plain_nola", "mean_fitness"),
                    p(*EXP[4], "mean_fitness")]),
     Claim("docs/results.md", r"relative number of joints \(p ([\d.]+), δ ([−\d.]+) \[([−\d.]+), ([−\d.]+)\]\) and symmetry "
