@@ -82,6 +82,55 @@ def test_rendered_robot_is_the_simulated_robot(tmp_path: Path, terrain: str) -> 
 
 
 @needs_gl
+def test_webp_clip_is_the_mp4_episode(tmp_path: Path, capsys) -> None:
+    """1 s at 5 fps: an animated WebP of 6 frames (t = 0, 0.2, ..., 1 s), 200 ms each, of the
+    episode the mp4 shows and the evaluator scores."""
+    from PIL import Image
+
+    pytest.importorskip("imageio_ffmpeg", reason="the render extra (imageio-ffmpeg) is missing")
+    out, mp4 = tmp_path / "clip.webp", tmp_path / "clip.mp4"
+    common = [str(WALKER), "--seconds", "1", "--fps", "5", "--size", "64x48"]
+    assert main(["render", *common, str(out)]) == 0
+    webp_summary = json.loads(capsys.readouterr().out)
+    assert main(["render", *common, str(mp4)]) == 0
+    mp4_summary = json.loads(capsys.readouterr().out)
+    with Image.open(out) as image:
+        assert image.format == "WEBP" and image.is_animated and image.n_frames == 6
+        assert image.size == (64, 48) and image.info["loop"] == 0
+        durations = []
+        for k in range(image.n_frames):
+            image.seek(k)
+            image.load()
+            durations.append(image.info["duration"])
+            assert np.asarray(image.convert("RGB")).std() > 5  # not blank
+    assert durations == [200] * 6
+    assert webp_summary["frames"] == mp4_summary["frames"] == 6
+    evaluated = evaluate_robot(_robot(), plain_terrain(), SimulationSettings(seconds=1.0))
+    assert webp_summary["fitness"] == mp4_summary["fitness"] == evaluated.fitness
+    assert webp_summary["end"] == mp4_summary["end"] == list(evaluated.end_xy)
+    assert not list(tmp_path.glob(".*"))  # the temp file was renamed into place
+
+
+def test_webp_frames_held_in_memory_are_bounded(tmp_path: Path) -> None:
+    """640x480 at 30 fps: 30 s is 901 frames of 640 * 480 * 4 bytes, 1.107e9 bytes, over the
+    1 GiB limit (1.074e9), checked before anything is simulated; 29 s (871 frames) is not."""
+    from evomorph.errors import InputError
+    from evomorph.viz.frames import View
+    from evomorph.viz.video import render_video, webp_memory_bytes
+
+    view = View(width=640, height=480, fps=30)
+    assert webp_memory_bytes(901, view) == 1_107_148_800
+    assert webp_memory_bytes(871, view) == 1_070_284_800 < 1024**3
+    out = tmp_path / "long.webp"
+    with pytest.raises(InputError) as error:
+        render_video(_robot(), plain_terrain(), out, settings=SimulationSettings(), view=view)
+    message = str(error.value)
+    assert "901 frames (30 s at 30 frames a second, 640x480 px)" in message
+    assert "lower the size, the fps or the seconds" in message and "\n" not in message
+    assert not out.exists()
+
+
+@needs_gl
 def test_still_and_contact_sheet_cli(tmp_path: Path, capsys) -> None:
     iio = pytest.importorskip("imageio.v3", reason="the render extra (imageio) is not installed")
     still = tmp_path / "still.png"

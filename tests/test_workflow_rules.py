@@ -604,6 +604,14 @@ def test_videos_come_from_the_config_or_the_videos_target(project: Path) -> None
     target = _jobs(_snakemake(project, "-n", "videos"))
     assert target["render_video"] == len(CONDITIONS) * len(SEEDS)  # 3 per condition, 2 seeds
     assert target["check_gl"] == 1 and target["render_contact_sheet"] == len(CONDITIONS)
+    # videos.format: webp names .webp videos (and the contact sheets stay PNG)
+    config["videos"]["format"] = "webp"
+    webp = project / "videos_webp.yaml"
+    webp.write_text(yaml.safe_dump(config))
+    dry = _snakemake(project, "-n", "-p", configfile=webp).stdout
+    videos = set(re.findall(r"results/videos/[a-z_]+/rank_\d+\.\w+", dry))
+    assert videos == {f"results/videos/{c}/rank_1.webp" for c in CONDITIONS}
+    assert f"--fps 30.0 --size 640x480 results/videos/{CONDITIONS[0]}/rank_1.webp" in dry
 
 
 def test_check_gl_fails_with_its_one_line_and_nothing_stops_the_dry_run(project: Path) -> None:

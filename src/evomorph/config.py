@@ -168,11 +168,13 @@ class ExperimentConfig:
 @dataclass(frozen=True, kw_only=True)
 class VideosConfig:
     """The videos of each condition's best robots: in the default target or not (``enabled``),
-    seconds (s), frames per second (Hz), frame size (width, height; px), how many of a
-    condition's best runs get one, and the contact sheets' stills per robot and still size."""
+    seconds (s), file format (``mp4`` or ``webp``), frames per second (Hz), frame size (width,
+    height; px), how many of a condition's best runs get one, and the contact sheets' stills per
+    robot and still size."""
 
     enabled: bool
     seconds: float
+    format: str
     fps: float
     size: tuple[int, int]
     runs_per_condition: int
@@ -414,6 +416,7 @@ def _videos(vid: Mapping[str, Any]) -> VideosConfig:
     return VideosConfig(
         enabled=vid["enabled"],
         seconds=float(vid["seconds"]),
+        format=vid["format"],
         fps=float(vid["fps"]),
         size=_pixels(vid["size"]),
         runs_per_condition=vid["runs_per_condition"],

@@ -363,7 +363,10 @@ def video_outputs():
     """Every video and contact sheet of the `videos` target."""
     out = []
     for condition in STUDY.conditions:
-        out += [f"{RESULTS}/videos/{condition}/rank_{k}.mp4" for k in video_ranks()]
+        out += [
+            f"{RESULTS}/videos/{condition}/rank_{k}.{STUDY.videos.format}"
+            for k in video_ranks()
+        ]
         out.append(f"{RESULTS}/videos/{condition}/contact_sheet.png")
     return out
 

@@ -29,7 +29,7 @@ rule render_video:
         terrain=condition_terrain,
     output:
         report(
-            "results/videos/{condition}/rank_{rank}.mp4",
+            f"results/videos/{{condition}}/rank_{{rank}}.{STUDY.videos.format}",
             caption="../../report/videos.rst",
             category="Videos",
             subcategory="{condition}",

@@ -41,12 +41,13 @@ def _add_simulation_args(q: argparse.ArgumentParser) -> None:
 def _add_render(sub: Subparsers) -> None:
     p = sub.add_parser(
         "render",
-        help="video (.mp4) of a robot walking, its starting pose (.png), or a contact sheet",
+        help="video (.mp4, or animated .webp) of a robot walking, its starting pose (.png), or a "
+        "contact sheet",
         description="Render robots headless with MuJoCo (EGL or OSMesa; MUJOCO_GL is honoured). "
         "ROBOT.json: a robot JSON or a run's final_population.json (its best).",
         intermixed=True,  # ROBOT --size WxH OUT
     )
-    p.add_argument("paths", nargs="*", metavar="ROBOT.json ... OUT.mp4|OUT.png")
+    p.add_argument("paths", nargs="*", metavar="ROBOT.json ... OUT.mp4|OUT.webp|OUT.png")
     _add_simulation_args(p)
     p.add_argument(
         "--fps",
@@ -89,11 +90,15 @@ def _render(args: argparse.Namespace) -> None:
         print(gl.require_backend())
         return
     if len(args.paths) < 2:
-        raise InputError("give ROBOT.json [ROBOT.json ...] and the output OUT.mp4 or OUT.png")
+        raise InputError(
+            "give ROBOT.json [ROBOT.json ...] and the output OUT.mp4, OUT.webp or OUT.png"
+        )
     *sources, out = args.paths
     suffix = Path(out).suffix.lower()
-    if suffix not in (".mp4", ".png"):
-        raise InputError(f"{out}: the output must be .mp4 (video) or .png (still, contact sheet)")
+    if suffix not in (".mp4", ".webp", ".png"):
+        raise InputError(
+            f"{out}: the output must be .mp4 or .webp (video) or .png (still, contact sheet)"
+        )
     gl.require_backend()  # fail at once, before any simulation, if nothing can render
     from evomorph.viz.frames import View, parse_size
     from evomorph.viz.ranking import load_ranked_robots, rank
@@ -130,7 +135,7 @@ def _render(args: argparse.Namespace) -> None:
         raise InputError(f"--rank must be 1 … {len(ranked)} (the robots given), got {args.rank}")
     one = ranked[args.rank - 1]
     view = View(width=width, height=height, fps=args.fps)
-    if suffix == ".mp4":
+    if suffix in (".mp4", ".webp"):
         result = render_video(one.robot, terrain, out, settings=settings, view=view)
         print(dumps_json({"robot": one.source, **result.to_dict()}))
         if not result.evaluation.valid:

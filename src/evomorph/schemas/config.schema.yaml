@@ -339,6 +339,12 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 30.0
+      format:
+        description: >-
+          video file format: mp4 (H.264) or webp (animated lossy WebP, which a Markdown page
+          can show; its frames are held in memory, so ask for a small size and a low fps)
+        enum: [mp4, webp]
+        default: mp4
       fps:
         description: video frames per second, Hz
         type: number

@@ -3,7 +3,9 @@ that `prepare` compiled, with frame events added to its schedule (`make_schedule
 the physics is the evaluator's, step for step, and each frame only reads the state at its time
 (frame events split the C stepping calls, which does not change the result).
 
-* `render_video`: an H.264 mp4 (yuv420p, fixed fps), camera following the core.
+* `render_video`: an H.264 mp4 (yuv420p, fixed fps) or an animated lossy WebP (every frame at
+  the requested fps, for Markdown pages, which show images but not videos), camera following
+  the core.
 * `render_contact_sheet`: a PNG grid, one row per robot, one column per moment of its run.
 
 Units: seconds, pixels, frames per second.
@@ -11,8 +13,9 @@ Units: seconds, pixels, frames per second.
 
 from __future__ import annotations
 
+import contextlib
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -20,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from evomorph import limits
 from evomorph.errors import InputError
 from evomorph.files import atomic_path
 from evomorph.robot import Robot
@@ -34,6 +38,17 @@ from evomorph.viz.gl import require_backend
 
 if TYPE_CHECKING:
     from evomorph.sim.terrain import Terrain
+
+#: Lossy quality (0–100) of an animated WebP: 30 s at 320x240 and 8 frames a second is then
+#: well under 1 MB (docs/rendering.md).
+WEBP_QUALITY = 40
+#: libwebp's effort (0 fast … 6 small); 4 is its default.
+WEBP_METHOD = 4
+#: Bytes of memory per pixel of a frame held for a WebP (Pillow keeps RGB as 32-bit pixels).
+WEBP_BYTES_PER_PIXEL = 4
+
+#: Where a render sends each frame (an RGB array, (height, width, 3)).
+FrameSink = Callable[[np.ndarray], None]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -72,6 +87,58 @@ def _check_fps(settings: SimulationSettings, view: View) -> None:
         )
 
 
+def webp_memory_bytes(frames: int, view: View) -> int:
+    """Memory (bytes) the frames of an animated WebP of ``frames`` frames of ``view``'s size
+    need, all held until it is encoded."""
+    return frames * view.width * view.height * WEBP_BYTES_PER_PIXEL
+
+
+@contextlib.contextmanager
+def _mp4_sink(tmp: Path, view: View, crf: int) -> Iterator[FrameSink]:
+    """Frames piped to ffmpeg (H.264, yuv420p) as they come; ffmpeg is closed either way."""
+    import imageio_ffmpeg
+
+    writer = imageio_ffmpeg.write_frames(
+        str(tmp),
+        (view.width, view.height),
+        fps=view.fps,
+        codec="libx264",
+        pix_fmt_in="rgb24",
+        pix_fmt_out="yuv420p",
+        quality=None,
+        bitrate=None,
+        macro_block_size=1,
+        output_params=["-crf", str(crf), "-preset", "veryfast", "-movflags", "+faststart"],
+        ffmpeg_log_level="error",
+    )
+    writer.send(None)
+    try:
+        yield writer.send
+    finally:
+        writer.close()
+
+
+@contextlib.contextmanager
+def _webp_sink(tmp: Path, view: View) -> Iterator[FrameSink]:
+    """Frames held, then written as one animated lossy WebP (looping) once all have come."""
+    from PIL import Image
+
+    frames: list[Image.Image] = []
+    yield lambda image: frames.append(Image.fromarray(image))  # a copy: the renderer reuses
+    # frame k shows from round(1000 k / fps) ms: whole milliseconds, the length kept exact
+    starts = [round(1000 * k / view.fps) for k in range(len(frames) + 1)]
+    frames[0].save(
+        tmp,
+        format="WEBP",
+        save_all=True,
+        append_images=frames[1:],
+        duration=[b - a for a, b in zip(starts, starts[1:], strict=False)],
+        loop=0,
+        quality=WEBP_QUALITY,
+        method=WEBP_METHOD,
+    )
+
+
 def render_video(
     robot: Robot,
     terrain: Terrain,
@@ -81,53 +148,49 @@ def render_video(
     view: View | None = None,
     crf: int = 23,
 ) -> RenderResult:
-    """Simulate ``robot`` exactly as the evaluator does and write an H.264 mp4 (yuv420p) of it
-    walking: one frame per 1/fps s of simulated time, t = 0 and the end included."""
+    """Simulate ``robot`` exactly as the evaluator does and write a video of it walking: one
+    frame per 1/fps s of simulated time, t = 0 and the end included; ``out`` ending in .mp4:
+    H.264 (yuv420p, ``crf``), .webp: an animated lossy WebP (`WEBP_QUALITY`), its frames held
+    in memory until the end (`webp_memory_bytes`, at most `evomorph.limits.MEMORY_LIMIT_BYTES`)."""
     settings = settings or SimulationSettings()
     view = view or View()
-    path = check_out(out, (".mp4",))
-    if view.width % 2 or view.height % 2:
+    path = check_out(out, (".mp4", ".webp"))
+    webp = path.suffix.lower() == ".webp"
+    if not webp and (view.width % 2 or view.height % 2):
         raise InputError(f"video size must be even for yuv420p, got {view.width}x{view.height}")
     _check_fps(settings, view)
-    try:
-        import imageio_ffmpeg
-    except ImportError:
-        raise InputError("video needs imageio-ffmpeg: pip install -e '.[render]'") from None
+    schedule = make_schedule(settings, frame_hz=view.fps)
+    if webp:
+        n_frames = sum(schedule.frame)
+        limits.check_memory(
+            webp_memory_bytes(n_frames, view),
+            f"{path}: an animated WebP of {n_frames} frames ({settings.seconds:g} s at "
+            f"{view.fps:g} frames a second, {view.width}x{view.height} px)",
+            "lower the size, the fps or the seconds",
+        )
+    else:
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            raise InputError("video needs imageio-ffmpeg: pip install -e '.[render]'") from None
     started = time.perf_counter()
     backend = require_backend()  # before any work: one line saying what to install
     prepared = prepare_robot(robot, terrain, settings)
-    schedule = make_schedule(settings, frame_hz=view.fps)
     times: list[float] = []
     cores: list[np.ndarray] = []
     result: list[EvaluationResult] = []
 
     def write(tmp: Path) -> None:
-        with robot_renderer(prepared, terrain, settings, view) as renderer:
-            writer = imageio_ffmpeg.write_frames(
-                str(tmp),
-                (view.width, view.height),
-                fps=view.fps,
-                codec="libx264",
-                pix_fmt_in="rgb24",
-                pix_fmt_out="yuv420p",
-                quality=None,
-                bitrate=None,
-                macro_block_size=1,
-                output_params=["-crf", str(crf), "-preset", "veryfast", "-movflags", "+faststart"],
-                ffmpeg_log_level="error",
-            )
-            writer.send(None)
+        sink = _webp_sink(tmp, view) if webp else _mp4_sink(tmp, view, crf)
+        with robot_renderer(prepared, terrain, settings, view) as renderer, sink as send:
 
             def on_frame(model: mujoco.MjModel, data: mujoco.MjData, t: float) -> None:
                 image = renderer.frame(data, t)
                 times.append(t)
                 cores.append(np.array(renderer.scratch.xpos[prepared.info.core_body_id]))
-                writer.send(image)
+                send(image)
 
-            try:
-                result.append(run_episode(prepared, settings, schedule=schedule, on_frame=on_frame))
-            finally:
-                writer.close()
+            result.append(run_episode(prepared, settings, schedule=schedule, on_frame=on_frame))
 
     with atomic_path(path) as tmp:
         write(tmp)
