@@ -10,7 +10,7 @@ progression.csv, software.csv, and flagged.csv where the workflow wrote it), the
 Snakemake benchmark files (``benchmarks/evolve_population/``, collected into
 evolve_benchmarks.csv) and their logs, whose last line says how many of the run's evaluations
 the evaluation cache knew (cache.csv). LOG is the output of ``/usr/bin/time -v`` around the
-command (wall and CPU time). ``--tables`` also copies ``results/tables/*.md`` and the PNG
+command (wall and CPU time). ``--tables`` also copies ``results/tables/`` (Markdown and CSV) and the PNG
 figures. provenance.md names the command, the commits and whether their trees were clean, the
 versions (software.csv), the reference switches and validity rule of the config, the machine
 (this host's CPU model and core count: run it where the study ran), and the times.
@@ -153,10 +153,11 @@ def main() -> None:
     cache = cache_table(args.study / "logs" / "evolve_population")
     cache.to_csv(args.out / "cache.csv", index=False)
     if args.tables:
-        for sub, pattern in (("tables", "*.md"), ("figures", "*.png")):
+        for sub, patterns in (("tables", ("*.md", "*.csv")), ("figures", ("*.png",))):
             (args.out / sub).mkdir(exist_ok=True)
-            for path in sorted((args.study / "results" / sub).glob(pattern)):
-                shutil.copyfile(path, args.out / sub / path.name)
+            for pattern in patterns:
+                for path in sorted((args.study / "results" / sub).glob(pattern)):
+                    shutil.copyfile(path, args.out / sub / path.name)
     software = pd.read_csv(args.out / "software.csv")
     (args.out / "provenance.md").write_text(provenance_md(args, software, cache))
 
