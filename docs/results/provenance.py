@@ -11,9 +11,10 @@ Snakemake benchmark files (``benchmarks/evolve_population/``, collected into
 evolve_benchmarks.csv) and their logs, whose last line says how many of the run's evaluations
 the evaluation cache knew (cache.csv). LOG is the output of ``/usr/bin/time -v`` around the
 command (wall and CPU time). ``--tables`` also copies ``results/tables/`` (Markdown and
-CSV) and the PNG figures. provenance.md names the command, the commits and whether their trees were clean, the
-versions (software.csv), the reference switches and validity rule of the config, the machine
-(this host's CPU model and core count: run it where the study ran), and the times.
+CSV) and the PNG figures. provenance.md names the command, the commits and whether their
+trees were clean, the versions (software.csv), the reference switches and validity rule of
+the config, the machine (this host's CPU model and core count: run it where the study ran),
+and the times.
 """
 
 from __future__ import annotations
