@@ -181,6 +181,46 @@ def divergence_range(measures, generation) -> list[float]:
 SEVEN = [m for m in DESCRIPTORS if m != "proportion"]
 
 
+ARMS = RESULTS / "arms"
+
+
+@cache
+def arm_runs(arm: str) -> pd.DataFrame:
+    return pd.read_csv(ARMS / arm / "runs.csv")
+
+
+def arm_p(arm: str, e: int, measure: str) -> float:
+    a, b = EXP[e]
+    data = arm_runs(arm)
+    return rank_sum_test(values(a, measure, data), values(b, measure, data)).p
+
+
+def arm_delta_ci(arm: str, e: int, measure: str) -> list[float]:
+    a, b = EXP[e]
+    x, y = values(a, measure, arm_runs(arm)), values(b, measure, arm_runs(arm))
+    ci = cliffs_delta_ci(x, y)
+    return [cliffs_delta(x, y), ci.low, ci.high]
+
+
+def arm_significant(arm: str, e: int) -> list[str]:
+    return [m for m in DESCRIPTORS if arm_p(arm, e, m) < 0.05]
+
+
+def arm_table(arm: str, name: str) -> pd.DataFrame:
+    return pd.read_csv(ARMS / arm / "tables" / f"{name}.csv")
+
+
+def qualitative(arm: str, measure: str) -> pd.Series:
+    """The Experiment 2 final-population difference row of ``measure``."""
+    q = arm_table(arm, "qualitative")
+    rows = q[(q["experiment"] == "exp2_environment") & (q["scope"] == "final")]
+    return rows[rows["measure"] == measure].iloc[0]
+
+
+def SEVEN_OF(arm: str) -> list[str]:  # noqa: N802
+    return arm_significant(arm, 2)
+
+
 @dataclass(frozen=True)
 class Claim:
     file: str
@@ -189,6 +229,32 @@ class Claim:
 
 
 CLAIMS: tuple[Claim, ...] = (
+    # --- the default arm (docs/results/arms/default)
+    Claim("docs/results.md", r"its `provenance.md`\ngives ([\d,]+) CPU-seconds",
+          lambda: [number(re.search(r"= ([\d,]+) s \|", (ARMS / "default/provenance.md").read_text()).group(1))]),
+    Claim("docs/results.md", r"differ, at rank-sum p between ([\d.]+) and ([\d.]+),",
+          lambda: [min(arm_p("default", 2, m) for m in SEVEN_OF("default")),
+                   max(arm_p("default", 2, m) for m in SEVEN_OF("default"))]),
+    Claim("docs/results.md", r"proportion again does not \(p ([\d.]+)\)", lambda: [arm_p("default", 2, "proportion")]),
+    Claim("docs/results.md", r"\|δ\| between ([\d.]+) and ([\d.]+) \(v1: ([\d.]+) to ([\d.]+)\)",
+          lambda: [min(abs(arm_delta_ci("default", 2, m)[0]) for m in SEVEN_OF("default")),
+                   max(abs(arm_delta_ci("default", 2, m)[0]) for m in SEVEN_OF("default")),
+                   min(abs(delta(*EXP[2], m)) for m in SEVEN), max(abs(delta(*EXP[2], m)) for m in SEVEN)]),
+    Claim("docs/results.md", r"Symmetry's, ([+\d.]+) \[([+\d.]+),\s+([+\d.]+)\],\s+still excludes its ([\d.]+)",
+          lambda: [*arm_delta_ci("default", 2, "symmetry"), implied("symmetry")[0]]),
+    Claim("docs/results.md", r"joints, p ([\d.]+), δ ([−\d.]+) \[([−\d.]+), ([\d.]+)\]; it does not survive Holm's adjustment \(([\d.]+)\)",
+          lambda: [arm_p("default", 1, "joints"), *arm_delta_ci("default", 1, "joints"),
+                   arm_table("default", "exp1_linear_actuator").set_index("measure").loc["joints", "rank_sum_p_holm"]]),
+    Claim("docs/results.md", r"flagged (\d+) of the ([\d,]+) evaluations",
+          lambda: [pd.read_csv(ARMS / "default/flagged.csv")["flagged_evaluations"].sum(),
+                   pd.read_csv(ARMS / "default/flagged.csv")["n_evaluations"].sum()]),
+    Claim("docs/results.md", r"([\d.]+) of plain_nola's final individuals are\s+chain-like, fewer than on the hills, ([\d.]+) \(δ ([−\d.]+) \[([−\d.]+), ([−\d.]+)\]\)",
+          lambda: [*qualitative("default", "chain_share")[["value", "value_b", "delta", "delta_ci_low", "delta_ci_high"]]]),
+    Claim("docs/results.md", r"mean pairwise descriptor distance ([\d.]+) against ([\d.]+), p ([\d.]+)",
+          lambda: [*qualitative("default", "mean_distance")[["value_b", "value", "rank_sum_p"]]]),
+    Claim("docs/results.md", r"fewer modules \(([\d.]+) against ([\d.]+)\) and fewer limbs \(([\d.]+) against\s+([\d.]+)\), though more joints \(([\d.]+) against ([\d.]+)\)",
+          lambda: [*qualitative("default", "modules")[["value_b", "value"]], *qualitative("default", "limbs")[["value_b", "value"]],
+                   *qualitative("default", "joints")[["value_b", "value"]]]),
     # --- docs/results.md: the study (design parameters from the config)
     Claim("docs/results.md", r"\| runs per condition \| 20 \| (\d+) \(seeds 1–(\d+)",
           lambda: [len(study().seeds), max(study().seeds)]),
@@ -393,3 +459,19 @@ def test_no_normal_approximation_effect_range_remains() -> None:
     for path in ("README.md", "docs/results.md", "docs/performance.md", "docs/results/evidence.md"):
         text = (ROOT / path).read_text()
         assert not re.search(r"0\.85\s*(–|-|and)\s*0\.99", text), path
+
+
+def test_the_default_arms_experiment_2_cis_hold_the_papers_effect_but_for_symmetry() -> None:
+    """results.md: "for all but symmetry the 95 % CI of δ now contains the |δ| that the paper's
+    p implies" (either sign: the paper states no direction)."""
+    excluded = []
+    for m in SEVEN_OF("default"):
+        _, low, high = arm_delta_ci("default", 2, m)
+        lo, hi = implied(m)
+        if not (low <= hi and high >= lo) and not (low <= -lo and high >= -hi):
+            excluded.append(m)
+    assert excluded == ["symmetry"]
+    assert (
+        "for all but symmetry\n  the 95 % CI of δ now contains"
+        in (ROOT / "docs/results.md").read_text()
+    )
