@@ -221,6 +221,21 @@ def SEVEN_OF(arm: str) -> list[str]:  # noqa: N802
     return arm_significant(arm, 2)
 
 
+@cache
+def moves() -> list[dict]:
+    import json
+
+    return json.loads((ARMS / "default/how_they_move_rough_la.json").read_text())
+
+
+def chains() -> list[dict]:
+    return [r for r in moves() if r["hinges"] == 0]
+
+
+def chain_median(episode: str, key: str) -> float:
+    return float(np.median([r[episode][key] for r in chains()]))
+
+
 @dataclass(frozen=True)
 class Claim:
     file: str
@@ -255,6 +270,19 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("docs/results.md", r"fewer modules \(([\d.]+) against ([\d.]+)\) and fewer limbs \(([\d.]+) against\s+([\d.]+)\), though more joints \(([\d.]+) against ([\d.]+)\)",
           lambda: [*qualitative("default", "modules")[["value_b", "value"]], *qualitative("default", "limbs")[["value_b", "value"]],
                    *qualitative("default", "joints")[["value_b", "value"]]]),
+    Claim("docs/results.md", r"(\d+) of\nthe (\d+) are chains of linear actuators without a hinge",
+          lambda: [len(chains()), len(moves())]),
+    Claim("docs/results.md", r"held still, they travel ([\d.]+) m at the median, against ([\d.]+) m as evaluated \(a median\n([\d.]+) of it\), with fitness ([\d.]+) m against ([\d.]+) m",
+          lambda: [chain_median("all_held", "displacement_m"), chain_median("free", "displacement_m"),
+                   float(np.median([r["all_held"]["displacement_m"] / r["free"]["displacement_m"] for r in chains()])),
+                   chain_median("all_held", "fitness"), chain_median("free", "fitness")]),
+    Claim("docs/results.md", r"at most ([\d.]+) turns, summed over the episode\), and\nno episode penetrates the ground by more than ([\d.]+) m",
+          lambda: [max(r["free"]["core_turns"] for r in chains()),
+                   max(r["free"]["terrain_penetration_m"] for r in moves())]),
+    Claim("docs/results.md", r"\(seed 9\) is a (\d+)-hinge robot that rolls: its core turns ([\d.]+) times over and travels ([\d.]+) m",
+          lambda: [next(r for r in moves() if "seed_9/" in r["robot"])["hinges"],
+                   next(r for r in moves() if "seed_9/" in r["robot"])["free"]["core_turns"],
+                   next(r for r in moves() if "seed_9/" in r["robot"])["free"]["displacement_m"]]),
     # --- docs/results.md: the study (design parameters from the config)
     Claim("docs/results.md", r"\| runs per condition \| 20 \| (\d+) \(seeds 1–(\d+)",
           lambda: [len(study().seeds), max(study().seeds)]),
