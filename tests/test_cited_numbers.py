@@ -251,7 +251,7 @@ CLAIMS: tuple[Claim, ...] = (
           lambda: [min(arm_p("default", 2, m) for m in SEVEN_OF("default")),
                    max(arm_p("default", 2, m) for m in SEVEN_OF("default"))]),
     Claim("docs/results.md", r"proportion again does not \(p ([\d.]+)\)", lambda: [arm_p("default", 2, "proportion")]),
-    Claim("docs/results.md", r"\|δ\| between ([\d.]+) and ([\d.]+) \(v1: ([\d.]+) to ([\d.]+)\)",
+    Claim("docs/results.md", r"\|δ\| lies between\n  ([\d.]+) and ([\d.]+) \(v1: ([\d.]+) to ([\d.]+)\)",
           lambda: [min(abs(arm_delta_ci("default", 2, m)[0]) for m in SEVEN_OF("default")),
                    max(abs(arm_delta_ci("default", 2, m)[0]) for m in SEVEN_OF("default")),
                    min(abs(delta(*EXP[2], m)) for m in SEVEN), max(abs(delta(*EXP[2], m)) for m in SEVEN)]),
@@ -489,8 +489,20 @@ def test_no_normal_approximation_effect_range_remains() -> None:
         assert not re.search(r"0\.85\s*(–|-|and)\s*0\.99", text), path
 
 
+def test_the_default_arm_strengthens_five_of_experiment_2s_effects_within_the_cis() -> None:
+    """results.md: five of the seven effects larger than v1's, size and symmetry smaller, every
+    change within the two arms' CIs (each arm's δ inside the other's CI)."""
+    larger = []
+    for m in SEVEN_OF("default"):
+        d_new, low_new, high_new = arm_delta_ci("default", 2, m)
+        d_old, low_old, high_old = arm_delta_ci("v1", 2, m)
+        larger += [m] if abs(d_new) > abs(d_old) else []
+        assert low_new <= d_old <= high_new and low_old <= d_new <= high_old, m
+    assert larger == ["branching", "coverage", "joints", "limbs", "length_of_limbs"]
+
+
 def test_the_default_arms_experiment_2_cis_hold_the_papers_effect_but_for_symmetry() -> None:
-    """results.md: "for all but symmetry the 95 % CI of δ now contains the |δ| that the paper's
+    """results.md: "For all but symmetry the 95 % CI of δ now contains the |δ| that the paper's
     p implies" (either sign: the paper states no direction)."""
     excluded = []
     for m in SEVEN_OF("default"):
