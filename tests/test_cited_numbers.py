@@ -512,6 +512,6 @@ def test_the_default_arms_experiment_2_cis_hold_the_papers_effect_but_for_symmet
             excluded.append(m)
     assert excluded == ["symmetry"]
     assert (
-        "for all but symmetry\n  the 95 % CI of δ now contains"
+        "For all but symmetry\n  the 95 % CI of δ now contains"
         in (ROOT / "docs/results.md").read_text()
     )
