@@ -260,6 +260,10 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("docs/results.md", r"joints, p ([\d.]+), δ ([−\d.]+) \[([−\d.]+), ([\d.]+)\]; it does not survive Holm's adjustment \(([\d.]+)\)",
           lambda: [arm_p("default", 1, "joints"), *arm_delta_ci("default", 1, "joints"),
                    arm_table("default", "exp1_linear_actuator").set_index("measure").loc["joints", "rank_sum_p_holm"]]),
+    Claim("docs/results.md", r"Per condition, of ([\d,]+) evaluations each: plain_nola (\d+), plain_la (\d+),\n  rough_nola (\d+), rough_la (\d+), plain_la_strong (\d+)\.",
+          lambda: [*set(pd.read_csv(ARMS / "default/flagged.csv")["n_evaluations"]),
+                   *pd.read_csv(ARMS / "default/flagged.csv").set_index("condition").loc[
+                       ["plain_nola", "plain_la", "rough_nola", "rough_la", "plain_la_strong"], "flagged_evaluations"]]),
     Claim("docs/results.md", r"flagged (\d+) of the ([\d,]+) evaluations",
           lambda: [pd.read_csv(ARMS / "default/flagged.csv")["flagged_evaluations"].sum(),
                    pd.read_csv(ARMS / "default/flagged.csv")["n_evaluations"].sum()]),
