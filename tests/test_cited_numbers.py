@@ -6,6 +6,7 @@ that recomputes them from the data (compared as the text rounds them)."""
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -87,11 +88,13 @@ def delta(a: str, b: str, measure: str) -> float:
     return cliffs_delta(values(a, measure), values(b, measure))
 
 
-def delta_ci(e: int, measure: str) -> list[float]:
-    """Cliff's delta of experiment ``e`` with its bootstrap CI: [δ, low, high]."""
+def delta_ci(e: int, measure: str, data: pd.DataFrame | None = None) -> list[float]:
+    """Cliff's delta of experiment ``e`` with its bootstrap CI: [δ, low, high] (``data``: a runs
+    table, default the replication's)."""
     a, b = EXP[e]
-    ci = cliffs_delta_ci(values(a, measure), values(b, measure))
-    return [delta(a, b, measure), ci.low, ci.high]
+    x, y = values(a, measure, data), values(b, measure, data)
+    ci = cliffs_delta_ci(x, y)
+    return [cliffs_delta(x, y), ci.low, ci.high]
 
 
 def ci_widths(e: int) -> list[float]:
@@ -196,10 +199,7 @@ def arm_p(arm: str, e: int, measure: str) -> float:
 
 
 def arm_delta_ci(arm: str, e: int, measure: str) -> list[float]:
-    a, b = EXP[e]
-    x, y = values(a, measure, arm_runs(arm)), values(b, measure, arm_runs(arm))
-    ci = cliffs_delta_ci(x, y)
-    return [cliffs_delta(x, y), ci.low, ci.high]
+    return delta_ci(e, measure, arm_runs(arm))
 
 
 def arm_significant(arm: str, e: int) -> list[str]:
@@ -217,14 +217,8 @@ def qualitative(arm: str, measure: str) -> pd.Series:
     return rows[rows["measure"] == measure].iloc[0]
 
 
-def SEVEN_OF(arm: str) -> list[str]:  # noqa: N802
-    return arm_significant(arm, 2)
-
-
 @cache
 def moves() -> list[dict]:
-    import json
-
     return json.loads((ARMS / "default/how_they_move_rough_la.json").read_text())
 
 
@@ -248,12 +242,12 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("docs/results.md", r"its `provenance.md`\ngives ([\d,]+) CPU-seconds",
           lambda: [number(re.search(r"= ([\d,]+) s \|", (ARMS / "default/provenance.md").read_text()).group(1))]),
     Claim("docs/results.md", r"differ, at rank-sum p between ([\d.]+) and ([\d.]+),",
-          lambda: [min(arm_p("default", 2, m) for m in SEVEN_OF("default")),
-                   max(arm_p("default", 2, m) for m in SEVEN_OF("default"))]),
+          lambda: [min(arm_p("default", 2, m) for m in arm_significant("default", 2)),
+                   max(arm_p("default", 2, m) for m in arm_significant("default", 2))]),
     Claim("docs/results.md", r"proportion again does not \(p ([\d.]+)\)", lambda: [arm_p("default", 2, "proportion")]),
     Claim("docs/results.md", r"\|δ\| lies between\n  ([\d.]+) and ([\d.]+) \(v1: ([\d.]+) to ([\d.]+)\)",
-          lambda: [min(abs(arm_delta_ci("default", 2, m)[0]) for m in SEVEN_OF("default")),
-                   max(abs(arm_delta_ci("default", 2, m)[0]) for m in SEVEN_OF("default")),
+          lambda: [min(abs(arm_delta_ci("default", 2, m)[0]) for m in arm_significant("default", 2)),
+                   max(abs(arm_delta_ci("default", 2, m)[0]) for m in arm_significant("default", 2)),
                    min(abs(delta(*EXP[2], m)) for m in SEVEN), max(abs(delta(*EXP[2], m)) for m in SEVEN)]),
     Claim("docs/results.md", r"Symmetry's, ([+\d.]+) \[([+\d.]+),\s+([+\d.]+)\],\s+still excludes its ([\d.]+)",
           lambda: [*arm_delta_ci("default", 2, "symmetry"), implied("symmetry")[0]]),
@@ -497,7 +491,7 @@ def test_the_default_arm_strengthens_five_of_experiment_2s_effects_within_the_ci
     """results.md: five of the seven effects larger than v1's, size and symmetry smaller, every
     change within the two arms' CIs (each arm's δ inside the other's CI)."""
     larger = []
-    for m in SEVEN_OF("default"):
+    for m in arm_significant("default", 2):
         d_new, low_new, high_new = arm_delta_ci("default", 2, m)
         d_old, low_old, high_old = arm_delta_ci("v1", 2, m)
         larger += [m] if abs(d_new) > abs(d_old) else []
@@ -509,7 +503,7 @@ def test_the_default_arms_experiment_2_cis_hold_the_papers_effect_but_for_symmet
     """results.md: "For all but symmetry the 95 % CI of δ now contains the |δ| that the paper's
     p implies" (either sign: the paper states no direction)."""
     excluded = []
-    for m in SEVEN_OF("default"):
+    for m in arm_significant("default", 2):
         _, low, high = arm_delta_ci("default", 2, m)
         lo, hi = implied(m)
         if not (low <= hi and high >= lo) and not (low <= -lo and high >= -hi):

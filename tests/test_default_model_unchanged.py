@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 
 import pytest
-from earlier_model import fingerprint, same_values
+from earlier_model import check_records, fingerprint
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "default_model.json").read_text())
 
@@ -25,7 +25,4 @@ def test_the_default_model_compiles_the_same_mjcf(now: dict) -> None:
 
 @pytest.mark.parametrize("name", sorted(GOLDEN["records"]))
 def test_the_default_model_evolves_the_same_records(now: dict, name: str) -> None:
-    golden, mine = GOLDEN["records"][name], now["records"][name]
-    assert same_values(mine["rows"], golden["rows"])
-    if mine["sha256"] != golden["sha256"]:  # same values; only the last bits of floats differ
-        pytest.skip(f"{name}: the values agree to 1e-12; the bytes differ on this CPU")
+    check_records(GOLDEN["records"][name], now["records"][name])

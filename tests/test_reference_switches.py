@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from earlier_model import DIAGNOSTICS, fingerprint, same_values
+from earlier_model import DIAGNOSTICS, check_records, fingerprint
 
 from evomorph.sim.diagnostics import COLUMNS
 
@@ -26,10 +26,7 @@ def test_every_switch_off_compiles_the_earlier_mjcf(now: dict) -> None:
 
 @pytest.mark.parametrize("name", sorted(GOLDEN["records"]))
 def test_every_switch_off_evolves_the_earlier_records(now: dict, name: str) -> None:
-    golden, mine = GOLDEN["records"][name], now["records"][name]
-    assert same_values(mine["rows"], golden["rows"])
-    if mine["sha256"] != golden["sha256"]:  # same values; only the last bits of floats differ
-        pytest.skip(f"{name}: the values agree to 1e-12; the bytes differ on this CPU")
+    check_records(GOLDEN["records"][name], now["records"][name])
 
 
 def test_the_comparison_leaves_out_exactly_the_diagnostics_columns() -> None:
